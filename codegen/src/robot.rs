@@ -1,0 +1,503 @@
+//! Generation of one robot's module: every configuration's bundle function,
+//! the head adaptive motion's function, and the `RobotKinematics` impl.
+
+use crate::emit::{OpCounts, Store, statements};
+use crate::graph::Graph;
+use crate::sym::{Sym, Trace};
+use kinematics::bundle::{BundleOf, HeadBundleOf, StateOf, bundle, head_bundle};
+use kinematics::{Config, ForwardAd, Geometry, all_configs};
+use nalgebra::DMatrix;
+use proc_macro2::{Ident, Literal, Span, TokenStream};
+use quote::quote;
+
+/// Why code was not emitted.
+#[derive(Debug, thiserror::Error)]
+pub enum GenerateError {
+    #[error(
+        "{function}: the traced kinematics compared traced values {count} time(s); the emitted code would bake in the branch taken at the trace point. First comparison:\n{backtrace}"
+    )]
+    Comparison {
+        function: String,
+        count: usize,
+        backtrace: String,
+    },
+    #[error("{function}: generated code does not parse: {message}")]
+    Parse { function: String, message: String },
+}
+
+/// What was emitted for one function.
+#[derive(Clone, Debug)]
+pub struct FunctionReport {
+    pub name: String,
+    pub counts: OpCounts,
+    /// Lines of the function after formatting.
+    pub lines: usize,
+}
+
+/// A generated robot module.
+#[derive(Clone, Debug)]
+pub struct RobotModule {
+    pub name: String,
+    pub type_name: String,
+    /// Formatted source of the module.
+    pub code: String,
+    pub functions: Vec<FunctionReport>,
+}
+
+/// Input slots of a traced state, and their expressions in emitted code
+/// (`s` is the `&State<NJ>` argument).
+struct Inputs {
+    state: StateOf<Sym>,
+    tokens: Vec<TokenStream>,
+}
+
+fn trace_inputs(trace: &Trace, g: &Geometry) -> Inputs {
+    let mut tokens = Vec::new();
+    // Values at the trace point: any generic state (only comparisons would read them).
+    let mut input = |tok: TokenStream, value: f64| {
+        let s = trace.input(tokens.len() as u32, value);
+        tokens.push(tok);
+        s
+    };
+    let arr3 = |input: &mut dyn FnMut(TokenStream, f64) -> Sym, field: &str, base: [f64; 3]| {
+        let f = Ident::new(field, Span::call_site());
+        std::array::from_fn(|i| {
+            let k = Literal::usize_unsuffixed(i);
+            input(quote!(s.#f[#k]), base[i])
+        })
+    };
+    let w_h = arr3(&mut input, "w_h", [0.31, 0.12, 2.9]);
+    let psi = (0..g.joints())
+        .map(|j| {
+            let k = Literal::usize_unsuffixed(j);
+            input(quote!(s.psi[#k]), 0.1 + 0.037 * j as f64 * if j % 2 == 0 { 1.0 } else { -1.0 })
+        })
+        .collect();
+    let p_front = arr3(&mut input, "p_front", [0.6, 0.14, 0.09]);
+    let theta_front = arr3(&mut input, "theta_front", [-0.1, 0.05, 0.02]);
+    let redundancy = ["d_d", "d_r", "g1", "g2"]
+        .iter()
+        .zip([0.27, 0.25, 0.7, 0.3])
+        .map(|(f, v)| {
+            let f = Ident::new(f, Span::call_site());
+            input(quote!(s.redundancy.#f), v)
+        })
+        .collect::<Vec<_>>();
+    let w_r = arr3(&mut input, "w_r", [0.05, -0.02, 3.0]);
+    Inputs {
+        state: StateOf {
+            w_h,
+            psi,
+            p_front,
+            theta_front,
+            redundancy: [redundancy[0], redundancy[1], redundancy[2], redundancy[3]],
+            w_r,
+        },
+        tokens,
+    }
+}
+
+fn ident(s: &str) -> Ident {
+    Ident::new(s, Span::call_site())
+}
+
+fn store_vec(stores: &mut Vec<Store>, field: &str, v: &[Sym]) {
+    let f = ident(field);
+    for (i, s) in v.iter().enumerate() {
+        let k = Literal::usize_unsuffixed(i);
+        stores.push(Store {
+            target: quote!(out.#f[#k]),
+            node: s.0,
+        });
+    }
+}
+
+fn store_mat(stores: &mut Vec<Store>, field: &str, m: &DMatrix<Sym>) {
+    let f = ident(field);
+    for i in 0..m.nrows() {
+        for j in 0..m.ncols() {
+            let (a, b) = (Literal::usize_unsuffixed(i), Literal::usize_unsuffixed(j));
+            stores.push(Store {
+                target: quote!(out.#f[(#a, #b)]),
+                node: m[(i, j)].0,
+            });
+        }
+    }
+}
+
+fn store_scalar(stores: &mut Vec<Store>, field: &str, s: Sym) {
+    let f = ident(field);
+    stores.push(Store {
+        target: quote!(out.#f),
+        node: s.0,
+    });
+}
+
+fn bundle_stores(b: &BundleOf<Sym>) -> Vec<Store> {
+    let mut st = Vec::new();
+    store_vec(&mut st, "r", &b.r);
+    store_mat(&mut st, "h1", &b.h1);
+    store_mat(&mut st, "h2", &b.h2);
+    store_vec(&mut st, "w_f", &b.w_f);
+    store_mat(&mut st, "g1", &b.g1);
+    store_mat(&mut st, "g2", &b.g2);
+    if !b.r.is_empty() {
+        store_vec(&mut st, "w_r", &b.w_r);
+    }
+    store_mat(&mut st, "je1", &b.je1);
+    store_mat(&mut st, "je2", &b.je2);
+    store_mat(&mut st, "je3", &b.je3);
+    store_mat(&mut st, "a1", &b.a1);
+    store_mat(&mut st, "b1", &b.b1);
+    store_mat(&mut st, "a2", &b.a2);
+    store_mat(&mut st, "b2", &b.b2);
+    store_vec(&mut st, "eta", &b.eta);
+    store_vec(&mut st, "d", &b.d);
+    if b.config != Config::Flat {
+        store_scalar(&mut st, "d_e", b.d_e);
+        store_scalar(&mut st, "v", b.v);
+    }
+    st
+}
+
+fn head_stores(h: &HeadBundleOf<Sym>) -> Vec<Store> {
+    let mut st = Vec::new();
+    store_vec(&mut st, "r_h", &h.r_h);
+    store_mat(&mut st, "j_h", &h.j_h);
+    store_vec(&mut st, "d", &h.d);
+    store_scalar(&mut st, "v", h.v);
+    store_vec(&mut st, "eta", &h.eta);
+    st
+}
+
+fn check_comparisons(function: &str, graph: &Graph) -> Result<(), GenerateError> {
+    match graph.comparisons.first() {
+        None => Ok(()),
+        Some(c) => Err(GenerateError::Comparison {
+            function: function.to_string(),
+            count: graph.comparisons.len(),
+            backtrace: c.backtrace.clone(),
+        }),
+    }
+}
+
+/// Trace `f` on a fresh state and emit the statements storing what it returns.
+pub fn trace_function<R>(
+    name: &str,
+    g: &Geometry,
+    f: impl FnOnce(&StateOf<Sym>) -> R,
+    stores: impl FnOnce(&R) -> Vec<Store>,
+) -> Result<(TokenStream, OpCounts), GenerateError> {
+    let trace = Trace::start();
+    let inputs = trace_inputs(&trace, g);
+    let result = f(&inputs.state);
+    let st = stores(&result);
+    let graph = trace.finish();
+    check_comparisons(name, &graph)?;
+    Ok(statements(&graph, &inputs.tokens, &st))
+}
+
+fn config_tokens(c: Config) -> TokenStream {
+    match c {
+        Config::Straddle { i_fe, n_c } => {
+            let (a, b) = (Literal::usize_unsuffixed(i_fe), Literal::usize_unsuffixed(n_c));
+            quote!(Config::Straddle { i_fe: #a, n_c: #b })
+        }
+        Config::FreeTail { i_fe } => {
+            let a = Literal::usize_unsuffixed(i_fe);
+            quote!(Config::FreeTail { i_fe: #a })
+        }
+        Config::Flat => quote!(Config::Flat),
+    }
+}
+
+fn counts_doc(c: &OpCounts) -> String {
+    format!(
+        " Operations: {} traced, {} after simplification, {} live; {} shared values, {} stores.",
+        c.traced, c.simplified, c.live, c.lets, c.stores
+    )
+}
+
+/// `paper` -> `Paper`, `n5_unequal` -> `N5Unequal`.
+pub fn type_name(name: &str) -> String {
+    name.split('_')
+        .filter(|p| !p.is_empty())
+        .map(|p| {
+            let mut c = p.chars();
+            c.next().map(|f| f.to_ascii_uppercase().to_string() + c.as_str()).unwrap_or_default()
+        })
+        .collect()
+}
+
+/// Command that regenerates the code of robot file `source`.
+pub fn regenerate_command(source: &str) -> String {
+    format!("cargo run --release -- generate {source}")
+}
+
+fn describe(c: Config, n: usize) -> String {
+    let d = c.dims(n);
+    match c {
+        Config::Straddle { .. } => format!(
+            " {c}: n_f = {}, m_c = {}, n_r = {}{}.",
+            d.n_f,
+            d.m_c,
+            d.n_r,
+            if c.is_tail(n) { " (tail: r has no l_phi)" } else { "" }
+        ),
+        Config::FreeTail { .. } => format!(
+            " {c}: no wheel on the rear plane ((36)); n_f = {}, m_c = {}.",
+            d.n_f, d.m_c
+        ),
+        Config::Flat => " Whole robot on one plane: A1, B1 with n_f = n (the flat-plane law).".to_string(),
+    }
+}
+
+/// Generate the module for geometry `g` read from robot file `source`.
+pub fn generate_robot(g: &Geometry, source: &str) -> Result<RobotModule, GenerateError> {
+    let n = g.wheels;
+    let (nl, njl, mcl) = (
+        Literal::usize_unsuffixed(n),
+        Literal::usize_unsuffixed(g.joints()),
+        Literal::usize_unsuffixed(g.max_connection_joints()),
+    );
+    let mut items = TokenStream::new();
+    let mut arms = TokenStream::new();
+    let mut reports = Vec::new();
+    for config in all_configs(g) {
+        let name = config.fn_name();
+        let (body, counts) = trace_function(
+            &name,
+            g,
+            |s| bundle(g, config, s, &ForwardAd),
+            bundle_stores,
+        )?;
+        let f = ident(&name);
+        let cfg = config_tokens(config);
+        let doc1 = describe(config, n);
+        let doc2 = counts_doc(&counts);
+        items.extend(quote! {
+            #[doc = #doc1]
+            #[doc = ""]
+            #[doc = #doc2]
+            pub fn #f(s: &State<#njl>, out: &mut Bundle<#nl, #mcl>) {
+                out.begin(#cfg);
+                #body
+            }
+        });
+        arms.extend(quote!(#cfg => #f(state, out),));
+        reports.push(FunctionReport { name, counts, lines: 0 });
+    }
+    let n_h = g.head_adaptive_wheels;
+    let head_name = format!("head_nh{n_h}");
+    let (body, counts) = trace_function(
+        &head_name,
+        g,
+        |s| head_bundle(g, n_h, s, &ForwardAd),
+        head_stores,
+    )?;
+    let hf = ident(&head_name);
+    let hdoc1 = format!(
+        " Head adaptive motion with n_h = {n_h}: r_h, J_h (joints 1..={}), wheel heights, V and its gradient.",
+        2 * n_h
+    );
+    let hdoc2 = counts_doc(&counts);
+    items.extend(quote! {
+        #[doc = #hdoc1]
+        #[doc = ""]
+        #[doc = #hdoc2]
+        pub fn #hf(s: &State<#njl>, out: &mut HeadBundle<#nl, #njl>) {
+            *out = HeadBundle::default();
+            #body
+        }
+    });
+    reports.push(FunctionReport {
+        name: head_name,
+        counts,
+        lines: 0,
+    });
+
+    let tn = type_name(&g.name);
+    let ty = ident(&tn);
+    let name_lit = &g.name;
+    let links = g.link_lengths.iter().map(|&l| Literal::f64_unsuffixed(l));
+    let (rw, lim, speed) = (
+        Literal::f64_unsuffixed(g.wheel_radius),
+        Literal::f64_unsuffixed(g.joint_limit),
+        Literal::f64_unsuffixed(g.joint_speed_limit),
+    );
+    let (ncm, nh) = (
+        Literal::usize_unsuffixed(g.max_connection_wheels),
+        Literal::usize_unsuffixed(n_h),
+    );
+    let type_doc = format!(" Generated kinematics of robot `{}` (from `{source}`).", g.name);
+    let module = quote! {
+        use kinematics::{Bundle, Config, Geometry, HeadBundle, RobotKinematics, State, UnsupportedConfig};
+
+        /// Number of wheels `n`.
+        pub const WHEELS: usize = #nl;
+        /// Number of joints `2n - 1`.
+        pub const JOINTS: usize = #njl;
+        /// Capacity for `m_c`: `2 n_c_max - 1`.
+        pub const MAX_CONNECTION_JOINTS: usize = #mcl;
+        /// The robot file this module was generated from.
+        pub const SOURCE: &str = #source;
+
+        /// The geometry baked into this module.
+        pub fn geometry() -> Geometry {
+            Geometry {
+                name: #name_lit.to_string(),
+                wheels: #nl,
+                link_lengths: vec![#(#links),*],
+                wheel_radius: #rw,
+                joint_limit: #lim,
+                joint_speed_limit: #speed,
+                max_connection_wheels: #ncm,
+                head_adaptive_wheels: #nh,
+            }
+        }
+
+        #[doc = #type_doc]
+        #[derive(Clone, Debug)]
+        pub struct #ty {
+            geometry: Geometry,
+        }
+
+        impl #ty {
+            pub fn new() -> Self {
+                #ty { geometry: geometry() }
+            }
+        }
+
+        impl Default for #ty {
+            fn default() -> Self {
+                Self::new()
+            }
+        }
+
+        impl RobotKinematics<#nl, #njl, #mcl> for #ty {
+            fn geometry(&self) -> &Geometry {
+                &self.geometry
+            }
+
+            fn evaluate(&self, config: Config, state: &State<#njl>, out: &mut Bundle<#nl, #mcl>) -> Result<(), UnsupportedConfig> {
+                match config {
+                    #arms
+                    _ => {
+                        return Err(UnsupportedConfig {
+                            config,
+                            wheels: #nl,
+                            max_connection_wheels: #ncm,
+                        })
+                    }
+                }
+                Ok(())
+            }
+
+            fn evaluate_head(&self, state: &State<#njl>, out: &mut HeadBundle<#nl, #njl>) {
+                #hf(state, out)
+            }
+        }
+
+        #items
+    };
+    let file: syn::File = syn::parse2(module).map_err(|e| GenerateError::Parse {
+        function: g.name.clone(),
+        message: e.to_string(),
+    })?;
+    let body = prettyplease::unparse(&file);
+    for r in &mut reports {
+        r.lines = function_lines(&body, &r.name);
+    }
+    let total: OpCounts = reports.iter().fold(OpCounts::default(), |mut a, r| {
+        a += r.counts;
+        a
+    });
+    let header = format!(
+        "// @generated by the kinematics generator (crate `codegen`) from `{source}`.\n\
+         // Do not edit by hand. Regenerate with:\n\
+         //     {}\n\
+         // {} functions; operations: {} traced, {} after simplification, {} live.\n\
+         #![allow(clippy::approx_constant, clippy::excessive_precision, clippy::unreadable_literal)]\n\n",
+        regenerate_command(source),
+        reports.len(),
+        total.traced,
+        total.simplified,
+        total.live
+    );
+    Ok(RobotModule {
+        name: g.name.clone(),
+        type_name: tn,
+        code: header + &body,
+        functions: reports,
+    })
+}
+
+/// Lines of function `name` in formatted `code`.
+fn function_lines(code: &str, name: &str) -> usize {
+    let sig = format!("pub fn {name}(");
+    let mut lines = code.lines().skip_while(|l| !l.starts_with(&sig));
+    let mut count = 0;
+    for l in lines.by_ref() {
+        count += 1;
+        if l == "}" {
+            break;
+        }
+    }
+    count
+}
+
+/// One entry of the generated crate's index.
+pub struct IndexEntry {
+    pub name: String,
+    pub type_name: String,
+    pub source: String,
+}
+
+/// The generated crate's `lib.rs`: modules, and dispatch by robot name.
+pub fn generate_index(entries: &[IndexEntry]) -> String {
+    let mods = entries.iter().map(|e| {
+        let m = ident(&e.name);
+        let t = ident(&e.type_name);
+        quote! {
+            #[rustfmt::skip]
+            pub mod #m;
+            pub use #m::#t;
+        }
+    });
+    let list = entries.iter().map(|e| {
+        let (n, s) = (&e.name, &e.source);
+        quote!((#n, #s))
+    });
+    let arms = entries.iter().map(|e| {
+        let n = &e.name;
+        let m = ident(&e.name);
+        let t = ident(&e.type_name);
+        quote!(#n => Some(visitor.visit(&#m::#t::new())),)
+    });
+    let file = quote! {
+        //! Kinematics generated by crate `codegen` from the robot files in
+        //! `robots/`: one module per robot. Never edited by hand: a test
+        //! regenerates everything in memory and fails on any difference.
+
+        use kinematics::interface::RobotVisitor;
+
+        #(#mods)*
+
+        /// Every generated robot: its name and the robot file it came from.
+        pub const ROBOTS: &[(&str, &str)] = &[#(#list),*];
+
+        /// Call `visitor` with the generated robot named `name`, if there is one.
+        pub fn visit<V: RobotVisitor>(name: &str, visitor: V) -> Option<V::Output> {
+            match name {
+                #(#arms)*
+                _ => None,
+            }
+        }
+    };
+    let file: syn::File = syn::parse2(file).expect("index parses");
+    format!(
+        "// @generated by the kinematics generator (crate `codegen`). Do not edit by hand.\n\
+         // Regenerate with: cargo run --release -- generate robots/*.toml\n\n{}",
+        prettyplease::unparse(&file)
+    )
+}

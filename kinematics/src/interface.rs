@@ -1,0 +1,256 @@
+//! The fixed-size interface between kinematics and the controller.
+//!
+//! Generated code (crate `generated`) implements [`RobotKinematics`] for one
+//! robot; so does [`crate::runtime::ModelRobot`], which evaluates the same
+//! model at run time with num-dual or finite differences. The controller is
+//! generic over the trait, so several robots and evaluation methods can live
+//! side by side.
+//!
+//! Sizes are const generics: `N` wheels, `NJ = 2N - 1` joints, `MC = 2 n_c_max - 1`
+//! (the largest `m_c`). A configuration's quantities sit in the top-left block
+//! of each matrix; every entry outside it is zero, which the linear algebra of
+//! the controller relies on (a zero column of `H2` is a joint that does not
+//! move, a zero row of `A1` a wheel that does not exist).
+
+use crate::bundle::{BundleOf, HeadBundleOf, StateOf};
+use crate::config::{Config, Dims};
+use crate::geometry::Geometry;
+use nalgebra::{SMatrix, SVector};
+
+/// Redundancy constants of (37)-(39).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Redundancy {
+    pub d_d: f64,
+    pub d_r: f64,
+    pub g1: f64,
+    pub g2: f64,
+}
+
+/// Run-time inputs of the kinematics: state and terrain. Only the geometry is
+/// baked into generated code.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct State<const NJ: usize> {
+    /// Head `[x_h, y_h, theta_h]` in the front plane's x-y axes.
+    pub w_h: [f64; 3],
+    /// Joint angles `psi_1 .. psi_{2n-1}` (index 0 is joint 1).
+    pub psi: [f64; NJ],
+    pub p_front: [f64; 3],
+    /// `[roll, pitch, yaw]` of the front plane (1).
+    pub theta_front: [f64; 3],
+    pub redundancy: Redundancy,
+    /// Wheel `n_h` on the rear plane, for the head adaptive motion.
+    pub w_r: [f64; 3],
+}
+
+impl<const NJ: usize> State<NJ> {
+    /// The same state as the model's dynamically sized input.
+    pub fn to_model(&self) -> StateOf<f64> {
+        let r = self.redundancy;
+        StateOf {
+            w_h: self.w_h,
+            psi: self.psi.to_vec(),
+            p_front: self.p_front,
+            theta_front: self.theta_front,
+            redundancy: [r.d_d, r.d_r, r.g1, r.g2],
+            w_r: self.w_r,
+        }
+    }
+}
+
+/// Every quantity of MODEL.md §4 for one straddle, free-tail or flat
+/// configuration, in fixed-size storage. See [`BundleOf`] for each field's
+/// meaning and equation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Bundle<const N: usize, const MC: usize> {
+    config: Option<Config>,
+    pub dims: Dims,
+    pub r: SVector<f64, 3>,
+    pub h1: SMatrix<f64, 4, 3>,
+    pub h2: SMatrix<f64, 4, MC>,
+    pub w_f: SVector<f64, 3>,
+    pub g1: SMatrix<f64, 3, 3>,
+    pub g2: SMatrix<f64, 3, N>,
+    pub w_r: SVector<f64, 3>,
+    pub je1: SMatrix<f64, 3, 3>,
+    pub je2: SMatrix<f64, 3, N>,
+    pub je3: SMatrix<f64, 3, MC>,
+    pub a1: SMatrix<f64, N, 3>,
+    pub b1: SMatrix<f64, N, N>,
+    pub a2: SMatrix<f64, N, 3>,
+    pub b2: SMatrix<f64, N, N>,
+    pub eta: SVector<f64, MC>,
+    pub d: SVector<f64, N>,
+    pub d_e: f64,
+    pub v: f64,
+}
+
+impl<const N: usize, const MC: usize> Default for Bundle<N, MC> {
+    fn default() -> Self {
+        Self::zeros()
+    }
+}
+
+impl<const N: usize, const MC: usize> Bundle<N, MC> {
+    pub fn zeros() -> Self {
+        Bundle {
+            config: None,
+            dims: Config::Flat.dims(N),
+            r: SVector::zeros(),
+            h1: SMatrix::zeros(),
+            h2: SMatrix::zeros(),
+            w_f: SVector::zeros(),
+            g1: SMatrix::zeros(),
+            g2: SMatrix::zeros(),
+            w_r: SVector::zeros(),
+            je1: SMatrix::zeros(),
+            je2: SMatrix::zeros(),
+            je3: SMatrix::zeros(),
+            a1: SMatrix::zeros(),
+            b1: SMatrix::zeros(),
+            a2: SMatrix::zeros(),
+            b2: SMatrix::zeros(),
+            eta: SVector::zeros(),
+            d: SVector::zeros(),
+            d_e: 0.0,
+            v: 0.0,
+        }
+    }
+
+    /// The configuration whose quantities the bundle holds.
+    pub fn config(&self) -> Option<Config> {
+        self.config
+    }
+
+    /// Prepare to hold `config`: when it differs from the last one, clear every
+    /// entry, so that entries this configuration never writes (its structural
+    /// zeros and the padding) are zero. Called by generated code first.
+    #[inline]
+    pub fn begin(&mut self, config: Config) {
+        if self.config != Some(config) {
+            *self = Self::zeros();
+            self.config = Some(config);
+            self.dims = config.dims(N);
+        }
+    }
+
+    /// `J = dr/dq_c` (9): the first `r_len` rows of `[H1 H2]`, as a 3 × (3 + MC) block.
+    pub fn jacobian_row(&self, row: usize) -> impl Iterator<Item = f64> + '_ {
+        (0..3)
+            .map(move |c| self.h1[(row, c)])
+            .chain((0..self.dims.m_c).map(move |c| self.h2[(row, c)]))
+    }
+
+    /// Copy a model bundle (run-time AD or finite differences) into fixed storage.
+    pub fn fill_from(&mut self, m: &BundleOf<f64>) {
+        self.begin(m.config);
+        let copy = |dst: &mut [f64], src: &[f64]| dst[..src.len()].copy_from_slice(src);
+        copy(self.r.as_mut_slice(), &m.r);
+        copy(self.eta.as_mut_slice(), &m.eta);
+        copy(self.d.as_mut_slice(), &m.d);
+        self.w_f = SVector::from(m.w_f);
+        self.w_r = SVector::from(m.w_r);
+        self.d_e = m.d_e;
+        self.v = m.v;
+        fn block<const R: usize, const C: usize>(dst: &mut SMatrix<f64, R, C>, src: &nalgebra::DMatrix<f64>) {
+            for i in 0..src.nrows() {
+                for j in 0..src.ncols() {
+                    dst[(i, j)] = src[(i, j)];
+                }
+            }
+        }
+        block(&mut self.h1, &m.h1);
+        block(&mut self.h2, &m.h2);
+        block(&mut self.g1, &m.g1);
+        block(&mut self.g2, &m.g2);
+        block(&mut self.je1, &m.je1);
+        block(&mut self.je2, &m.je2);
+        block(&mut self.je3, &m.je3);
+        block(&mut self.a1, &m.a1);
+        block(&mut self.b1, &m.b1);
+        block(&mut self.a2, &m.a2);
+        block(&mut self.b2, &m.b2);
+    }
+}
+
+/// The head adaptive motion's quantities in fixed-size storage (see [`HeadBundleOf`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct HeadBundle<const N: usize, const NJ: usize> {
+    pub r_h: SVector<f64, 3>,
+    /// `dr_h/dpsi`, columns `0..2 n_h` (joints `1..=2 n_h`); the rest are zero.
+    pub j_h: SMatrix<f64, 3, NJ>,
+    pub d: SVector<f64, N>,
+    pub v: f64,
+    pub eta: SVector<f64, NJ>,
+}
+
+impl<const N: usize, const NJ: usize> Default for HeadBundle<N, NJ> {
+    fn default() -> Self {
+        HeadBundle {
+            r_h: SVector::zeros(),
+            j_h: SMatrix::zeros(),
+            d: SVector::zeros(),
+            v: 0.0,
+            eta: SVector::zeros(),
+        }
+    }
+}
+
+impl<const N: usize, const NJ: usize> HeadBundle<N, NJ> {
+    pub fn fill_from(&mut self, m: &HeadBundleOf<f64>) {
+        *self = Self::default();
+        self.r_h = SVector::from(m.r_h);
+        self.v = m.v;
+        self.d.as_mut_slice()[..m.d.len()].copy_from_slice(&m.d);
+        self.eta.as_mut_slice()[..m.eta.len()].copy_from_slice(&m.eta);
+        for i in 0..3 {
+            for j in 0..m.j_h.ncols() {
+                self.j_h[(i, j)] = m.j_h[(i, j)];
+            }
+        }
+    }
+}
+
+/// A configuration this robot's kinematics were not generated for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("configuration {config} was not generated for this robot (n = {wheels}, n_c_max = {max_connection_wheels})")]
+pub struct UnsupportedConfig {
+    pub config: Config,
+    pub wheels: usize,
+    pub max_connection_wheels: usize,
+}
+
+/// Kinematics of one robot: every configuration's quantities in one call each.
+///
+/// Implementations must be allocation-free and branch-free on the state.
+pub trait RobotKinematics<const N: usize, const NJ: usize, const MC: usize> {
+    /// The geometry this implementation is for.
+    fn geometry(&self) -> &Geometry;
+
+    /// Fill `out` with every quantity of `config` at `state`.
+    fn evaluate(
+        &self,
+        config: Config,
+        state: &State<NJ>,
+        out: &mut Bundle<N, MC>,
+    ) -> Result<(), UnsupportedConfig>;
+
+    /// Fill `out` with the head adaptive motion's quantities for the
+    /// geometry's `n_h` (wheel `n_h` at `state.w_r`).
+    fn evaluate_head(&self, state: &State<NJ>, out: &mut HeadBundle<N, NJ>);
+}
+
+/// Check that a geometry fits the const sizes `N`, `NJ`, `MC`.
+pub fn sizes_match<const N: usize, const NJ: usize, const MC: usize>(g: &Geometry) -> bool {
+    g.wheels == N && g.joints() == NJ && g.max_connection_joints() == MC
+}
+
+/// Something to do with a robot whose sizes are only known to the compiler:
+/// the generated crate's `visit(name, visitor)` calls `visit` with the robot
+/// of that name, so command-line tools can pick a generated robot at run time.
+pub trait RobotVisitor {
+    type Output;
+    fn visit<const N: usize, const NJ: usize, const MC: usize, R: RobotKinematics<N, NJ, MC>>(
+        self,
+        robot: &R,
+    ) -> Self::Output;
+}

@@ -1,0 +1,50 @@
+//! Command line: generate kinematics, evaluate them, run the paper's experiments.
+
+mod commands;
+
+use anyhow::Result;
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+
+#[derive(Parser)]
+#[command(name = "snakecross", version, about = "Snake robot crossing two non-parallel planes, on generated exact kinematics")]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Regenerate the kinematics of robot files into generated/src (then rebuild).
+    Generate {
+        /// Robot files, e.g. robots/paper.toml
+        #[arg(required = true)]
+        robots: Vec<String>,
+        /// Print operation counts and lines per generated function.
+        #[arg(short, long)]
+        verbose: bool,
+    },
+    /// Print every quantity of one configuration as JSON, from the generated code.
+    Eval {
+        /// Robot file (its kinematics must have been generated)
+        robot: PathBuf,
+        /// State file (JSON; see README "eval")
+        state: PathBuf,
+    },
+}
+
+fn workspace_root() -> PathBuf {
+    std::env::current_dir().expect("current directory")
+}
+
+fn main() -> Result<()> {
+    let cli = Cli::parse();
+    match cli.command {
+        Some(Command::Generate { robots, verbose }) => commands::generate::run(&workspace_root(), &robots, verbose),
+        Some(Command::Eval { robot, state }) => commands::eval::run(&robot, &state),
+        None => {
+            println!("nothing to run yet");
+            Ok(())
+        }
+    }
+}
