@@ -5,9 +5,14 @@ mod commands;
 use anyhow::Result;
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
+use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "snakecross", version, about = "Snake robot crossing two non-parallel planes, on generated exact kinematics")]
+#[command(
+    name = "snakecross",
+    version,
+    about = "Snake robot crossing two non-parallel planes, on generated exact kinematics"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
@@ -37,11 +42,26 @@ fn workspace_root() -> PathBuf {
     std::env::current_dir().expect("current directory")
 }
 
-fn main() -> Result<()> {
-    let cli = Cli::parse();
+fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        Some(Command::Generate { robots, verbose }) => commands::generate::run(&workspace_root(), &robots, verbose),
-        Some(Command::Eval { robot, state }) => commands::eval::run(&robot, &state),
+        Some(Command::Generate { robots, verbose }) => {
+            commands::generate::run(&workspace_root(), &robots, verbose)
+        }
+        Some(Command::Eval { robot, state }) => {
+            let v = snakecross::eval::eval(&robot, &state)?;
+            println!("{}", serde_json::to_string_pretty(&v)?);
+            Ok(())
+        }
         None => {
             println!("nothing to run yet");
             Ok(())

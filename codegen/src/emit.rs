@@ -118,7 +118,11 @@ impl Printer<'_> {
                 (quote!(#a.atan2(#b)), ATOM)
             }
             Node::Bin(op, a, b) => {
-                let p = if matches!(op, Bin::Add | Bin::Sub) { ADD } else { MUL };
+                let p = if matches!(op, Bin::Add | Bin::Sub) {
+                    ADD
+                } else {
+                    MUL
+                };
                 let l = self.wrapped(a, p);
                 let r = self.wrapped(b, p + 1);
                 let t = match op {
@@ -138,7 +142,11 @@ impl Printer<'_> {
 /// Statements computing `stores` from the graph. `inputs[slot]` is the
 /// expression of input `slot`. Stores of the constant zero are left out:
 /// the caller guarantees the destination is already zero.
-pub fn statements(graph: &Graph, inputs: &[TokenStream], stores: &[Store]) -> (TokenStream, OpCounts) {
+pub fn statements(
+    graph: &Graph,
+    inputs: &[TokenStream],
+    stores: &[Store],
+) -> (TokenStream, OpCounts) {
     let stores: Vec<&Store> = stores
         .iter()
         .filter(|s| graph.constant(s.node) != Some(0.0))
@@ -149,16 +157,20 @@ pub fn statements(graph: &Graph, inputs: &[TokenStream], stores: &[Store]) -> (T
     for s in &stores {
         uses[s.node as usize] += 1;
     }
-    for i in 0..n {
-        if live[i] {
-            for a in graph.nodes[i].operands() {
-                uses[a as usize] += 1;
-            }
+    for (node, _) in graph.nodes.iter().zip(&live).filter(|(_, l)| **l) {
+        for a in node.operands() {
+            uses[a as usize] += 1;
         }
     }
     let is_op = |i: usize| graph.nodes[i].is_op();
-    let bound: Vec<bool> = (0..n).map(|i| live[i] && is_op(i) && uses[i] >= 2).collect();
-    let printer = Printer { graph, inputs, bound };
+    let bound: Vec<bool> = (0..n)
+        .map(|i| live[i] && is_op(i) && uses[i] >= 2)
+        .collect();
+    let printer = Printer {
+        graph,
+        inputs,
+        bound,
+    };
     let mut body = TokenStream::new();
     let mut lets = 0;
     for i in 0..n {

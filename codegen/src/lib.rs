@@ -13,7 +13,9 @@ pub mod robot;
 pub mod sym;
 
 pub use emit::OpCounts;
-pub use robot::{FunctionReport, GenerateError, IndexEntry, RobotModule, generate_index, generate_robot};
+pub use robot::{
+    FunctionReport, GenerateError, IndexEntry, RobotModule, generate_index, generate_robot,
+};
 pub use sym::{Sym, Trace};
 
 use std::path::{Path, PathBuf};
@@ -63,4 +65,60 @@ pub fn index_entries(modules: &[(String, String)]) -> Vec<IndexEntry> {
             source: source.clone(),
         })
         .collect()
+}
+
+/// A file the generator would write, with its content.
+pub struct Output {
+    pub path: PathBuf,
+    pub code: String,
+}
+
+/// Errors of whole-tree generation: a robot file, or the generator, refused.
+#[derive(Debug, thiserror::Error)]
+pub enum TreeError {
+    #[error(transparent)]
+    Geometry(#[from] kinematics::GeometryError),
+    #[error(transparent)]
+    Generate(#[from] GenerateError),
+    #[error("{0}")]
+    Io(#[from] std::io::Error),
+}
+
+/// Generate the modules of robot files `sources` (paths relative to `root`).
+pub fn generate_files(root: &Path, sources: &[String]) -> Result<Vec<RobotModule>, TreeError> {
+    sources
+        .iter()
+        .map(|src| {
+            let g = kinematics::Geometry::from_file(root.join(src))?;
+            Ok(generate_robot(&g, src)?)
+        })
+        .collect()
+}
+
+/// Everything under `root/generated/src` as the generator would write it now:
+/// every module regenerated from the robot file its header names, and the index.
+pub fn expected_tree(root: &Path) -> Result<Vec<Output>, TreeError> {
+    let modules = existing_modules(root)?;
+    let sources: Vec<String> = modules.iter().map(|(_, s)| s.clone()).collect();
+    let mut out: Vec<Output> = generate_files(root, &sources)?
+        .into_iter()
+        .map(|m| Output {
+            path: module_path(root, &m.name),
+            code: m.code,
+        })
+        .collect();
+    out.push(Output {
+        path: root.join(GENERATED_DIR).join("lib.rs"),
+        code: generate_index(&index_entries(&modules)),
+    });
+    Ok(out)
+}
+
+/// Generated files under `root` that differ from what the generator writes now.
+pub fn stale_files(root: &Path) -> Result<Vec<PathBuf>, TreeError> {
+    Ok(expected_tree(root)?
+        .into_iter()
+        .filter(|o| std::fs::read_to_string(&o.path).ok().as_deref() != Some(o.code.as_str()))
+        .map(|o| o.path)
+        .collect())
 }

@@ -70,7 +70,10 @@ fn trace_inputs(trace: &Trace, g: &Geometry) -> Inputs {
     let psi = (0..g.joints())
         .map(|j| {
             let k = Literal::usize_unsuffixed(j);
-            input(quote!(s.psi[#k]), 0.1 + 0.037 * j as f64 * if j % 2 == 0 { 1.0 } else { -1.0 })
+            input(
+                quote!(s.psi[#k]),
+                0.1 + 0.037 * j as f64 * if j % 2 == 0 { 1.0 } else { -1.0 },
+            )
         })
         .collect();
     let p_front = arr3(&mut input, "p_front", [0.6, 0.14, 0.09]);
@@ -200,7 +203,10 @@ pub fn trace_function<R>(
 fn config_tokens(c: Config) -> TokenStream {
     match c {
         Config::Straddle { i_fe, n_c } => {
-            let (a, b) = (Literal::usize_unsuffixed(i_fe), Literal::usize_unsuffixed(n_c));
+            let (a, b) = (
+                Literal::usize_unsuffixed(i_fe),
+                Literal::usize_unsuffixed(n_c),
+            );
             quote!(Config::Straddle { i_fe: #a, n_c: #b })
         }
         Config::FreeTail { i_fe } => {
@@ -224,7 +230,9 @@ pub fn type_name(name: &str) -> String {
         .filter(|p| !p.is_empty())
         .map(|p| {
             let mut c = p.chars();
-            c.next().map(|f| f.to_ascii_uppercase().to_string() + c.as_str()).unwrap_or_default()
+            c.next()
+                .map(|f| f.to_ascii_uppercase().to_string() + c.as_str())
+                .unwrap_or_default()
         })
         .collect()
 }
@@ -242,13 +250,19 @@ fn describe(c: Config, n: usize) -> String {
             d.n_f,
             d.m_c,
             d.n_r,
-            if c.is_tail(n) { " (tail: r has no l_phi)" } else { "" }
+            if c.is_tail(n) {
+                " (tail: r has no l_phi)"
+            } else {
+                ""
+            }
         ),
         Config::FreeTail { .. } => format!(
             " {c}: no wheel on the rear plane ((36)); n_f = {}, m_c = {}.",
             d.n_f, d.m_c
         ),
-        Config::Flat => " Whole robot on one plane: A1, B1 with n_f = n (the flat-plane law).".to_string(),
+        Config::Flat => {
+            " Whole robot on one plane: A1, B1 with n_f = n (the flat-plane law).".to_string()
+        }
     }
 }
 
@@ -285,7 +299,11 @@ pub fn generate_robot(g: &Geometry, source: &str) -> Result<RobotModule, Generat
             }
         });
         arms.extend(quote!(#cfg => #f(state, out),));
-        reports.push(FunctionReport { name, counts, lines: 0 });
+        reports.push(FunctionReport {
+            name,
+            counts,
+            lines: 0,
+        });
     }
     let n_h = g.head_adaptive_wheels;
     let head_name = format!("head_nh{n_h}");
@@ -329,7 +347,10 @@ pub fn generate_robot(g: &Geometry, source: &str) -> Result<RobotModule, Generat
         Literal::usize_unsuffixed(g.max_connection_wheels),
         Literal::usize_unsuffixed(n_h),
     );
-    let type_doc = format!(" Generated kinematics of robot `{}` (from `{source}`).", g.name);
+    let type_doc = format!(
+        " Generated kinematics of robot `{}` (from `{source}`).",
+        g.name
+    );
     let module = quote! {
         use kinematics::{Bundle, Config, Geometry, HeadBundle, RobotKinematics, State, UnsupportedConfig};
 

@@ -15,7 +15,9 @@ use num_traits::{FromPrimitive, Inv, Num, One, Signed, Zero};
 use std::cell::RefCell;
 use std::fmt;
 use std::iter::{Product, Sum};
-use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Rem, RemAssign, Sub, SubAssign};
+use std::ops::{
+    Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Rem, RemAssign, Sub, SubAssign,
+};
 
 thread_local! {
     static ACTIVE: RefCell<Option<Graph>> = const { RefCell::new(None) };
@@ -339,5 +341,11 @@ impl DualNum for Sym {
     fn sph_j2(&self) -> Sym {
         let s2 = *self * *self;
         ((3.0 - s2) * self.sin() - 3.0 * *self * self.cos()) / (*self * s2)
+    }
+}
+
+impl kinematics::Real for Sym {
+    fn angle(y: Sym, x: Sym) -> Sym {
+        Sym::bin(Bin::Atan2, y, x)
     }
 }

@@ -71,7 +71,13 @@ pub fn from_head_on_plane<T: Real>(
 /// Build the body from wheel `k` at `p_k`, given the frame `R_{2k+1}` of the
 /// link behind it (for the tail wheel `k = n`, the frame `R_2n` of the link in
 /// front of it): backward to the head, then forward to the tail.
-pub fn from_wheel<T: Real>(g: &Geometry, k: usize, p_k: Vector3<T>, frame: Matrix3<T>, psi: &[T]) -> Body<T> {
+pub fn from_wheel<T: Real>(
+    g: &Geometry,
+    k: usize,
+    p_k: Vector3<T>,
+    frame: Matrix3<T>,
+    psi: &[T],
+) -> Body<T> {
     let n = g.wheels;
     // R_1 from R_j: R_{i} = R_{i+1} Rot_i(-psi_i).
     let start_link = if k == n { 2 * n } else { 2 * k + 1 };

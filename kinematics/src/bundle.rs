@@ -101,7 +101,11 @@ fn cols<S: Real>(m: &DMatrix<S>, first: usize, count: usize) -> DMatrix<S> {
 /// with attitude `theta`, `x_dot sin(theta) - y_dot cos(theta) = 0`, written
 /// `A w_dot = B psi_dot` with the start-pose columns in `A` and minus the
 /// joint columns in `B`.
-fn wheel_constraints<S: Real>(values: &[S], jac: &DMatrix<S>, wheels: usize) -> (DMatrix<S>, DMatrix<S>) {
+fn wheel_constraints<S: Real>(
+    values: &[S],
+    jac: &DMatrix<S>,
+    wheels: usize,
+) -> (DMatrix<S>, DMatrix<S>) {
     let mut a = DMatrix::from_element(wheels, 3, S::zero());
     let mut b = DMatrix::from_element(wheels, wheels, S::zero());
     for i in 0..wheels {
@@ -139,7 +143,11 @@ pub fn bundle<S: Real, D: Differentiator<S>>(
     let psi_f = joints(&state.psi, config.front_joints(n));
     let mut x = state.w_h.to_vec();
     x.extend(&psi_f);
-    let front = PlanarChain { geometry: g, first_link: 1, wheels: dims.n_f };
+    let front = PlanarChain {
+        geometry: g,
+        first_link: 1,
+        wheels: dims.n_f,
+    };
     let (fv, fj) = diff.jacobian(&front, &x, &[]);
     let (a1, b1) = wheel_constraints(&fv, &fj, dims.n_f);
     let last = 3 * (dims.n_f - 1);
@@ -216,7 +224,11 @@ pub fn bundle<S: Real, D: Differentiator<S>>(
 
     // Rear-plane part: wheels i_re+1..=n from w_r (21).
     if dims.n_r > 0 {
-        let rear = PlanarChain { geometry: g, first_link: 2 * config.i_re(n) + 1, wheels: dims.n_r };
+        let rear = PlanarChain {
+            geometry: g,
+            first_link: 2 * config.i_re(n) + 1,
+            wheels: dims.n_r,
+        };
         let mut x = out.w_r.to_vec();
         x.extend(joints(&state.psi, config.rear_joints(n)));
         let (rv, rj) = diff.jacobian(&rear, &x, &[]);

@@ -66,7 +66,11 @@ impl Config {
                 Dims {
                     n_f: i_fe,
                     n_c,
-                    m_c: if tail { 2 * (n - i_fe) } else { 2 * (i_re - i_fe) + 1 },
+                    m_c: if tail {
+                        2 * (n - i_fe)
+                    } else {
+                        2 * (i_re - i_fe) + 1
+                    },
                     n_r: n - i_re,
                     r_len: if tail { 2 } else { 3 },
                 }
@@ -119,7 +123,7 @@ impl Config {
                 i_fe >= 1 && (2..=g.max_connection_wheels).contains(&n_c) && i_fe + n_c - 1 <= n
             }
             Config::FreeTail { i_fe } => {
-                i_fe < n && i_fe >= 1 && n - i_fe + 1 <= g.max_connection_wheels
+                i_fe < n && i_fe >= 1 && n - i_fe < g.max_connection_wheels
             }
             Config::Flat => true,
         }
@@ -139,7 +143,11 @@ impl fmt::Display for Config {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Config::Straddle { i_fe, n_c } => {
-                write!(f, "straddle i_fe = {i_fe}, n_c = {n_c}, i_re = {}", i_fe + n_c - 1)
+                write!(
+                    f,
+                    "straddle i_fe = {i_fe}, n_c = {n_c}, i_re = {}",
+                    i_fe + n_c - 1
+                )
             }
             Config::FreeTail { i_fe } => write!(f, "free tail i_fe = {i_fe}"),
             Config::Flat => write!(f, "flat"),

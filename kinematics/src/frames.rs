@@ -114,7 +114,7 @@ pub fn angle_to_plane<T: Real>(n: &Vector3<T>, v: &Vector3<T>) -> T {
 
 /// Attitude of a rearward link vector in a plane's x-y axes (MODEL.md §1).
 pub fn attitude<T: Real>(x_axis: &Vector3<T>, y_axis: &Vector3<T>, e: &Vector3<T>) -> T {
-    y_axis.dot(e).atan2(x_axis.dot(e))
+    T::angle(y_axis.dot(e), x_axis.dot(e))
 }
 
 /// Lift an `f64` constant into the scalar type.

@@ -68,13 +68,17 @@ impl Geometry {
 
     /// Parse and validate robot-file text; `file` names it in errors.
     pub fn from_toml(text: &str, file: &str) -> Result<Geometry, GeometryError> {
-        let raw: RawGeometry = toml::from_str(text).map_err(|e| toml_error(file, &e))?;
+        let raw: RawGeometry = toml::from_str(text).map_err(|e| toml_error(file, text, &e))?;
         let err = |field: &str, reason: String| GeometryError {
             file: file.to_string(),
             field: field.to_string(),
             reason,
         };
-        let valid_name = raw.name.chars().next().is_some_and(|c| c.is_ascii_lowercase())
+        let valid_name = raw
+            .name
+            .chars()
+            .next()
+            .is_some_and(|c| c.is_ascii_lowercase())
             && raw
                 .name
                 .chars()
@@ -105,7 +109,10 @@ impl Geometry {
             (None, None) => {
                 return Err(err(
                     "link_lengths",
-                    format!("missing: give `link_lengths` ({} values) or `link_length`", 2 * n),
+                    format!(
+                        "missing: give `link_lengths` ({} values) or `link_length`",
+                        2 * n
+                    ),
                 ));
             }
             (Some(l), None) => {
@@ -193,9 +200,11 @@ fn positive(v: f64) -> Result<(), String> {
 }
 
 /// Turn a TOML/serde error into file + field + reason.
-fn toml_error(file: &str, e: &toml::de::Error) -> GeometryError {
+pub fn toml_error(file: &str, text: &str, e: &toml::de::Error) -> GeometryError {
     let msg = e.message().to_string();
-    let field = field_of_message(&msg).unwrap_or_else(|| "(syntax)".to_string());
+    let field = field_of_message(&msg)
+        .or_else(|| e.span().and_then(|s| key_at(text, s.start)))
+        .unwrap_or_else(|| "(syntax)".to_string());
     let location = e
         .span()
         .map(|s| format!(" (at byte {})", s.start))
@@ -205,6 +214,14 @@ fn toml_error(file: &str, e: &toml::de::Error) -> GeometryError {
         field,
         reason: format!("{msg}{location}"),
     }
+}
+
+/// The key of the `key = value` line holding byte `at`.
+fn key_at(text: &str, at: usize) -> Option<String> {
+    let line_start = text.get(..at)?.rfind('\n').map_or(0, |i| i + 1);
+    let line = text[line_start..].lines().next()?;
+    let key = line.split('=').next()?.trim();
+    (!key.is_empty() && line.contains('=')).then(|| key.to_string())
 }
 
 /// serde names the field in backquotes: "missing field `x`", "unknown field `y`, expected ...".

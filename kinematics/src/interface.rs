@@ -151,7 +151,10 @@ impl<const N: usize, const MC: usize> Bundle<N, MC> {
         self.w_r = SVector::from(m.w_r);
         self.d_e = m.d_e;
         self.v = m.v;
-        fn block<const R: usize, const C: usize>(dst: &mut SMatrix<f64, R, C>, src: &nalgebra::DMatrix<f64>) {
+        fn block<const R: usize, const C: usize>(
+            dst: &mut SMatrix<f64, R, C>,
+            src: &nalgebra::DMatrix<f64>,
+        ) {
             for i in 0..src.nrows() {
                 for j in 0..src.ncols() {
                     dst[(i, j)] = src[(i, j)];
@@ -212,7 +215,9 @@ impl<const N: usize, const NJ: usize> HeadBundle<N, NJ> {
 
 /// A configuration this robot's kinematics were not generated for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("configuration {config} was not generated for this robot (n = {wheels}, n_c_max = {max_connection_wheels})")]
+#[error(
+    "configuration {config} was not generated for this robot (n = {wheels}, n_c_max = {max_connection_wheels})"
+)]
 pub struct UnsupportedConfig {
     pub config: Config,
     pub wheels: usize,

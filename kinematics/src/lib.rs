@@ -23,7 +23,27 @@ pub use geometry::{Geometry, GeometryError};
 pub use interface::{Bundle, HeadBundle, Redundancy, RobotKinematics, State, UnsupportedConfig};
 pub use runtime::ModelRobot;
 
-/// The scalar bound of the model: plain `f64`, num-dual's duals, or duals over
-/// the code generator's tracing scalar.
-pub trait Real: num_dual::DualNum<Primitive = f64> + Copy {}
-impl<T: num_dual::DualNum<Primitive = f64> + Copy> Real for T {}
+/// The scalar bound of the model: plain `f64`, num-dual's vector duals, or
+/// duals over the code generator's tracing scalar.
+pub trait Real: num_dual::DualNum<Primitive = f64> + Copy {
+    /// `atan2(y, x)`, the attitude of a vector in a plane. Its derivative is
+    /// `(x dy - y dx) / (x^2 + y^2)`, finite wherever the vector is not zero
+    /// (num-dual's own `atan2` goes through `atan(y / x)`, which is not finite
+    /// at `x = 0`: a link pointing exactly along the plane's y axis).
+    fn angle(y: Self, x: Self) -> Self;
+}
+
+impl Real for f64 {
+    fn angle(y: f64, x: f64) -> f64 {
+        y.atan2(x)
+    }
+}
+
+impl<T: Real, const K: usize> Real for num_dual::DualSVec<T, K> {
+    fn angle(y: Self, x: Self) -> Self {
+        let re = T::angle(y.re, x.re);
+        let r2 = x.re * x.re + y.re * y.re;
+        let eps = (y.eps * x.re - x.eps * y.re) / r2;
+        num_dual::DualSVec::new(re, eps)
+    }
+}

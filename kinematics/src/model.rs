@@ -200,7 +200,7 @@ impl StageFn for ConnectionPart<'_> {
             }
             // w_r: the rear-end wheel projected on the rear plane.
             let e = rear.attitude_link;
-            out.extend([rear.p.x, rear.p.y, e.y.atan2(e.x)]);
+            out.extend([rear.p.x, rear.p.y, T::angle(e.y, e.x)]);
         }
         out.push(plane.edge_distance(&wheels[1].p));
         out.extend(d.iter().copied());

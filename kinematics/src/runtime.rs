@@ -42,12 +42,22 @@ impl<D: Differentiator<f64>, const N: usize, const NJ: usize, const MC: usize>
                 max_connection_wheels: self.geometry.max_connection_wheels,
             });
         }
-        out.fill_from(&bundle(&self.geometry, config, &state.to_model(), &self.method));
+        out.fill_from(&bundle(
+            &self.geometry,
+            config,
+            &state.to_model(),
+            &self.method,
+        ));
         Ok(())
     }
 
     fn evaluate_head(&self, state: &State<NJ>, out: &mut HeadBundle<N, NJ>) {
         let g = &self.geometry;
-        out.fill_from(&head_bundle(g, g.head_adaptive_wheels, &state.to_model(), &self.method));
+        out.fill_from(&head_bundle(
+            g,
+            g.head_adaptive_wheels,
+            &state.to_model(),
+            &self.method,
+        ));
     }
 }

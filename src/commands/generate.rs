@@ -14,11 +14,15 @@ pub fn run(root: &Path, files: &[String], verbose: bool) -> Result<()> {
         let module = codegen::generate_robot(&geometry, file)?;
         let elapsed = start.elapsed();
         let path = codegen::module_path(root, &module.name);
-        std::fs::write(&path, &module.code).with_context(|| format!("writing {}", path.display()))?;
-        let total = module.functions.iter().fold(codegen::OpCounts::default(), |mut a, f| {
-            a += f.counts;
-            a
-        });
+        std::fs::write(&path, &module.code)
+            .with_context(|| format!("writing {}", path.display()))?;
+        let total = module
+            .functions
+            .iter()
+            .fold(codegen::OpCounts::default(), |mut a, f| {
+                a += f.counts;
+                a
+            });
         println!(
             "{file}: {} functions, {} lines, generated in {:.2} s -> {}",
             module.functions.len(),
@@ -31,11 +35,19 @@ pub fn run(root: &Path, files: &[String], verbose: bool) -> Result<()> {
             total.traced, total.simplified, total.live
         );
         if verbose {
-            println!("  {:<22} {:>8} {:>10} {:>8} {:>6} {:>6}", "function", "traced", "simplified", "live", "lets", "lines");
+            println!(
+                "  {:<22} {:>8} {:>10} {:>8} {:>6} {:>6}",
+                "function", "traced", "simplified", "live", "lets", "lines"
+            );
             for f in &module.functions {
                 println!(
                     "  {:<22} {:>8} {:>10} {:>8} {:>6} {:>6}",
-                    f.name, f.counts.traced, f.counts.simplified, f.counts.live, f.counts.lets, f.lines
+                    f.name,
+                    f.counts.traced,
+                    f.counts.simplified,
+                    f.counts.live,
+                    f.counts.lets,
+                    f.lines
                 );
             }
         }
@@ -43,6 +55,10 @@ pub fn run(root: &Path, files: &[String], verbose: bool) -> Result<()> {
     let modules = codegen::existing_modules(root)?;
     let index = codegen::generate_index(&codegen::index_entries(&modules));
     std::fs::write(root.join(codegen::GENERATED_DIR).join("lib.rs"), index)?;
-    println!("index: {} robot(s) in {}/lib.rs", modules.len(), codegen::GENERATED_DIR);
+    println!(
+        "index: {} robot(s) in {}/lib.rs",
+        modules.len(),
+        codegen::GENERATED_DIR
+    );
     Ok(())
 }

@@ -1,2 +1,1 @@
-pub mod eval;
 pub mod generate;

@@ -1,5 +1,0 @@
-use anyhow::Result;
-use std::path::Path;
-pub fn run(_robot: &Path, _state: &Path) -> Result<()> {
-    todo!()
-}
