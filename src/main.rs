@@ -29,6 +29,14 @@ enum Command {
         #[arg(short, long)]
         verbose: bool,
     },
+    /// Run a scenario file: simulate, write the log, plots and summary.
+    Run {
+        /// Scenario file, e.g. scenarios/condition2.toml
+        scenario: PathBuf,
+        /// Output folder (default: the scenario's `output`)
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Print every quantity of one configuration as JSON, from the generated code.
     Eval {
         /// Robot file (its kinematics must have been generated)
@@ -62,9 +70,13 @@ fn run(cli: Cli) -> Result<()> {
             println!("{}", serde_json::to_string_pretty(&v)?);
             Ok(())
         }
-        None => {
-            println!("nothing to run yet");
-            Ok(())
+        Some(Command::Run { scenario, out }) => {
+            commands::run::run(&workspace_root(), &scenario, out)
         }
+        None => commands::run::run(
+            &workspace_root(),
+            std::path::Path::new("scenarios/condition1.toml"),
+            None,
+        ),
     }
 }

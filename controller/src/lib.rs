@@ -1,1 +1,715 @@
+//! The controller of the paper (§3.2-§5), generic over generated robot
+//! kinematics ([`RobotKinematics`]).
+//!
+//! Construct a [`Controller`] once; each control cycle call
+//! [`Controller::step`] with the measurement and get the joint rates and a
+//! [`Status`]. After construction nothing allocates; bad input is a
+//! [`ControlError`], never a panic or a non-finite command.
+//!
+//! Phases (MODEL.md §5): approach on the rear plane (flat-plane law), head
+//! adaptive motion, straddling with propagation of the connection part
+//! ((26), (31), (32), transitions (12)-(18)), no wheel left on the rear plane
+//! ((36)), and the flat-plane law on the front plane.
 
+pub mod params;
+pub mod pinv;
+pub mod target;
+
+pub use params::Params;
+
+use kinematics::frames::FrontPlane;
+use kinematics::{Bundle, Config, Geometry, HeadBundle, RobotKinematics, State, UnsupportedConfig};
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
+use pinv::{DampedPinv, condition_from_gram};
+use target::{Ramp, angle_error, head_trajectory};
+
+/// What the controller measures each cycle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Measurement<const NJ: usize> {
+    /// Time [s].
+    pub t: f64,
+    /// Head position (front end of link 1) in the world frame [m].
+    pub head_position: [f64; 3],
+    /// Rearward unit vector `e_1` of the head link in the world frame.
+    pub head_axis: [f64; 3],
+    /// Joint angles [rad].
+    pub psi: [f64; NJ],
+}
+
+/// The terrain: front plane origin and `[roll, pitch, yaw]` (1).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Terrain {
+    pub p_front: [f64; 3],
+    pub theta_front: [f64; 3],
+}
+
+/// Motion phase (MODEL.md §5).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
+    /// On the rear plane, flat-plane law, toward the edge.
+    Approach,
+    /// Head adaptive motion (A-B).
+    HeadAdaptive,
+    /// Straddling (C-E); `i_re = n + 1` is the phase with no wheel left on the rear plane (36).
+    Straddle,
+    /// Whole robot on the front plane, flat-plane law.
+    OnFront,
+}
+
+impl Phase {
+    pub fn name(self) -> &'static str {
+        match self {
+            Phase::Approach => "approach",
+            Phase::HeadAdaptive => "head_adaptive",
+            Phase::Straddle => "straddle",
+            Phase::OnFront => "on_front",
+        }
+    }
+}
+
+/// What happened in one cycle, for logs and for a supervisor.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Status {
+    pub phase: Phase,
+    pub i_fe: usize,
+    pub i_re: usize,
+    /// A front-end transition (14)-(18) is under way.
+    pub front_transition: bool,
+    /// A switch of controlled variables happened this cycle.
+    pub switched: bool,
+    /// Head pose in the current plane's axes, and its target.
+    pub w_h: [f64; 3],
+    pub w_hd: [f64; 3],
+    /// `r` and its (interpolated) target; `r_len` entries are meaningful.
+    pub r: [f64; 3],
+    pub r_d: [f64; 3],
+    pub r_len: usize,
+    /// Head adaptive motion: `r_h` and its target.
+    pub r_h: [f64; 3],
+    pub r_hd: [f64; 3],
+    /// Smallest singular value of the task matrix (`H3-tilde`, or `J_h`), and
+    /// the damping the pseudo-inverse applied (0 away from singularity).
+    pub sigma_min: f64,
+    pub damping: f64,
+    /// Condition number of `A-tilde = [A1; A2 J_e1]` (infinite when singular).
+    pub cond_a: f64,
+    /// The joint speed limit scaled the command down this cycle.
+    pub speed_limited: bool,
+    /// A joint angle limit clipped the command this cycle.
+    pub angle_limited: bool,
+}
+
+impl Status {
+    /// The task matrix is near singular (damping active) or A-tilde lost rank.
+    pub fn degraded(&self) -> bool {
+        self.damping > 0.0 || !self.cond_a.is_finite() || self.cond_a > 1e8
+    }
+}
+
+/// The joint rate command of one cycle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Command<const NJ: usize> {
+    pub psi_dot: [f64; NJ],
+    pub status: Status,
+}
+
+/// Why a cycle produced no command.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum ControlError {
+    #[error("measurement `{0}` is not finite")]
+    NotFinite(&'static str),
+    #[error("the head axis is not a unit vector (norm {0})")]
+    HeadAxis(f64),
+    #[error(transparent)]
+    Unsupported(#[from] UnsupportedConfig),
+    #[error("numerical failure in {0}")]
+    Numerical(&'static str),
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Straddling {
+    i_fe: usize,
+    i_re: usize,
+    front_transition: bool,
+    /// Start of target (46): head pose and time at the end of the head adaptive motion.
+    w_h0: [f64; 3],
+    t0: f64,
+    r_ramp: Ramp<3>,
+    psi_ramp: Ramp<1>,
+    /// Last time a wheel joined or left the connection part (for the k_v ramp).
+    lift_since: f64,
+}
+
+#[derive(Clone, Copy, Debug)]
+enum PhaseState {
+    Approach {
+        w_h0: [f64; 3],
+        t0: f64,
+        started: bool,
+    },
+    HeadAdaptive {
+        w_r: [f64; 3],
+        ramp: Ramp<3>,
+        started: bool,
+    },
+    Straddle(Straddling),
+    OnFront {
+        w_h0: [f64; 3],
+        t0: f64,
+    },
+}
+
+/// The controller for robot `R` (`N` wheels, `NJ` joints, `m_c <= MC`).
+pub struct Controller<R, const N: usize, const NJ: usize, const MC: usize> {
+    robot: R,
+    geometry: Geometry,
+    params: Params,
+    terrain: Terrain,
+    front: FrontPlane<f64>,
+    rear: FrontPlane<f64>,
+    phase: PhaseState,
+    bundle: Bundle<N, MC>,
+    head: HeadBundle<N, NJ>,
+}
+
+/// Per-cycle task quantities of the straddle law (at most 5 rows: r, c_psi_1, D).
+type Task<const C: usize> = SMatrix<f64, 5, C>;
+
+impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>
+    Controller<R, N, NJ, MC>
+{
+    /// A controller starting in the approach phase on the rear plane.
+    pub fn new(robot: R, params: Params, terrain: Terrain) -> Self {
+        let geometry = robot.geometry().clone();
+        Controller {
+            robot,
+            geometry,
+            params,
+            terrain,
+            front: FrontPlane::new(terrain.p_front, terrain.theta_front),
+            rear: FrontPlane::new([0.0; 3], [0.0; 3]),
+            phase: PhaseState::Approach {
+                w_h0: [0.0; 3],
+                t0: 0.0,
+                started: false,
+            },
+            bundle: Bundle::zeros(),
+            head: HeadBundle::default(),
+        }
+    }
+
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    pub fn geometry(&self) -> &Geometry {
+        &self.geometry
+    }
+
+    pub fn phase(&self) -> Phase {
+        match self.phase {
+            PhaseState::Approach { .. } => Phase::Approach,
+            PhaseState::HeadAdaptive { .. } => Phase::HeadAdaptive,
+            PhaseState::Straddle(_) => Phase::Straddle,
+            PhaseState::OnFront { .. } => Phase::OnFront,
+        }
+    }
+
+    /// Head pose `[x, y, theta]` in a plane's x-y axes.
+    fn head_pose(plane: &FrontPlane<f64>, m: &Measurement<NJ>) -> [f64; 3] {
+        let p = Vector3::from(m.head_position) - plane.origin;
+        let e = Vector3::from(m.head_axis);
+        let (x, y) = (plane.rotation.column(0), plane.rotation.column(1));
+        [x.dot(&p), y.dot(&p), y.dot(&e).atan2(x.dot(&e))]
+    }
+
+    fn state(&self, w_h: [f64; 3], psi: [f64; NJ], w_r: [f64; 3]) -> State<NJ> {
+        State {
+            w_h,
+            psi,
+            p_front: self.terrain.p_front,
+            theta_front: self.terrain.theta_front,
+            redundancy: self.params.redundancy,
+            w_r,
+        }
+    }
+
+    fn blank_status(&self, phase: Phase) -> Status {
+        Status {
+            phase,
+            i_fe: 0,
+            i_re: 0,
+            front_transition: false,
+            switched: false,
+            w_h: [0.0; 3],
+            w_hd: [0.0; 3],
+            r: [0.0; 3],
+            r_d: [0.0; 3],
+            r_len: 0,
+            r_h: [0.0; 3],
+            r_hd: [0.0; 3],
+            sigma_min: f64::INFINITY,
+            damping: 0.0,
+            cond_a: f64::INFINITY,
+            speed_limited: false,
+            angle_limited: false,
+        }
+    }
+
+    fn check(m: &Measurement<NJ>) -> Result<(), ControlError> {
+        if !m.t.is_finite() {
+            return Err(ControlError::NotFinite("t"));
+        }
+        if !m.head_position.iter().all(|x| x.is_finite()) {
+            return Err(ControlError::NotFinite("head_position"));
+        }
+        if !m.head_axis.iter().all(|x| x.is_finite()) {
+            return Err(ControlError::NotFinite("head_axis"));
+        }
+        if !m.psi.iter().all(|x| x.is_finite()) {
+            return Err(ControlError::NotFinite("psi"));
+        }
+        let norm = Vector3::from(m.head_axis).norm();
+        if (norm - 1.0).abs() > 1e-6 {
+            return Err(ControlError::HeadAxis(norm));
+        }
+        Ok(())
+    }
+
+    /// One control cycle.
+    pub fn step(&mut self, m: &Measurement<NJ>) -> Result<Command<NJ>, ControlError> {
+        Self::check(m)?;
+        let mut cmd = match self.phase {
+            PhaseState::Approach { .. } => self.approach(m)?,
+            PhaseState::HeadAdaptive { .. } => self.head_adaptive(m)?,
+            PhaseState::Straddle(_) => self.straddle(m)?,
+            PhaseState::OnFront { .. } => self.on_front(m)?,
+        };
+        self.apply_limits(m, &mut cmd);
+        if !cmd.psi_dot.iter().all(|x| x.is_finite()) {
+            return Err(ControlError::Numerical("joint rate command"));
+        }
+        Ok(cmd)
+    }
+
+    /// Speed limit (uniform scaling, which keeps the wheel constraints) and
+    /// joint angle limits (rates that would cross `psi_lim` within a cycle are clipped).
+    fn apply_limits(&self, m: &Measurement<NJ>, cmd: &mut Command<NJ>) {
+        let limit = self.geometry.joint_speed_limit;
+        let fastest = cmd.psi_dot.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+        if fastest > limit {
+            let s = limit / fastest;
+            cmd.psi_dot.iter_mut().for_each(|x| *x *= s);
+            cmd.status.speed_limited = true;
+        }
+        let lim = self.geometry.joint_limit;
+        let dt = self.params.dt;
+        for (rate, &q) in cmd.psi_dot.iter_mut().zip(&m.psi) {
+            let (lo, hi) = ((-lim - q) / dt, (lim - q) / dt);
+            if *rate > hi || *rate < lo {
+                *rate = rate.clamp(lo.min(0.0), hi.max(0.0));
+                cmd.status.angle_limited = true;
+            }
+        }
+    }
+
+    /// Velocity command `w_hd_dot + K_p (w_hd - w_h)` of (26).
+    fn head_velocity(&self, w_h: [f64; 3], w_hd: [f64; 3], w_hd_dot: [f64; 3]) -> SVector<f64, 3> {
+        let k = self.params.k_p;
+        SVector::from([
+            w_hd_dot[0] + k[0] * (w_hd[0] - w_h[0]),
+            w_hd_dot[1] + k[1] * (w_hd[1] - w_h[1]),
+            w_hd_dot[2] + k[2] * angle_error(w_hd[2], w_h[2]),
+        ])
+    }
+
+    /// `B^-1 A v` for the first `rows` rows of lower-triangular `B` ((26), (32)).
+    fn triangular_solve(
+        a: &SMatrix<f64, N, 3>,
+        b: &SMatrix<f64, N, N>,
+        v: &SVector<f64, 3>,
+        rows: usize,
+    ) -> SVector<f64, N> {
+        let y = a * v;
+        Self::forward_substitute(b, &y, rows)
+    }
+
+    fn forward_substitute(
+        b: &SMatrix<f64, N, N>,
+        y: &SVector<f64, N>,
+        rows: usize,
+    ) -> SVector<f64, N> {
+        let mut x = SVector::<f64, N>::zeros();
+        for i in 0..rows {
+            let mut s = y[i];
+            for j in 0..i {
+                s -= b[(i, j)] * x[j];
+            }
+            x[i] = s / b[(i, i)];
+        }
+        x
+    }
+
+    /// Flat-plane law (26) with every wheel on `plane`; pitch joints held at 0.
+    fn flat_law(
+        &mut self,
+        plane: FrontPlane<f64>,
+        m: &Measurement<NJ>,
+        w_hd: [f64; 3],
+        w_hd_dot: [f64; 3],
+        phase: Phase,
+    ) -> Result<Command<NJ>, ControlError> {
+        let w_h = Self::head_pose(&plane, m);
+        let s = self.state(w_h, m.psi, [0.0; 3]);
+        self.robot.evaluate(Config::Flat, &s, &mut self.bundle)?;
+        let v = self.head_velocity(w_h, w_hd, w_hd_dot);
+        let psi_f = Self::triangular_solve(&self.bundle.a1, &self.bundle.b1, &v, N);
+        let mut psi_dot = [0.0; NJ];
+        for k in 0..N {
+            psi_dot[2 * k] = psi_f[k];
+        }
+        for k in 1..N {
+            psi_dot[2 * k - 1] = -self.params.k_hold * m.psi[2 * k - 1];
+        }
+        let mut status = self.blank_status(phase);
+        status.w_h = w_h;
+        status.w_hd = w_hd;
+        status.i_fe = N;
+        status.i_re = N + 1;
+        status.cond_a = condition_from_gram(&(self.bundle.a1.transpose() * self.bundle.a1));
+        Ok(Command { psi_dot, status })
+    }
+
+    fn approach(&mut self, m: &Measurement<NJ>) -> Result<Command<NJ>, ControlError> {
+        let w_h = Self::head_pose(&self.rear, m);
+        if let PhaseState::Approach { started: false, .. } = self.phase {
+            self.phase = PhaseState::Approach {
+                w_h0: w_h,
+                t0: m.t,
+                started: true,
+            };
+        }
+        let head = Vector3::from(m.head_position);
+        if self.front.edge_distance(&head) <= self.params.ham_start_distance {
+            // Wheel n_h rests from now on: its pose from the head through the planar chain.
+            let n_h = self.geometry.head_adaptive_wheels;
+            let s = self.state(w_h, m.psi, [0.0; 3]);
+            let mut b = Bundle::<N, MC>::zeros();
+            self.robot
+                .evaluate(Config::Straddle { i_fe: n_h, n_c: 2 }, &s, &mut b)?;
+            let w_r = [b.w_f[0], b.w_f[1], b.w_f[2]];
+            self.phase = PhaseState::HeadAdaptive {
+                w_r,
+                ramp: Ramp::new([0.0; 3], [0.0; 3], m.t, 0.0),
+                started: false,
+            };
+            let mut cmd = self.head_adaptive(m)?;
+            cmd.status.switched = true;
+            return Ok(cmd);
+        }
+        let PhaseState::Approach { w_h0, t0, .. } = self.phase else {
+            unreachable!()
+        };
+        // the wave (46) continued along the initial heading: forward f, left (-f_y, f_x)
+        let p = &self.params;
+        let (fx, fy) = (-w_h0[2].cos(), -w_h0[2].sin());
+        let tau = m.t - t0;
+        let w = 2.0 * std::f64::consts::PI / p.period;
+        let phase = p.approach_phase;
+        let lat = p.amplitude * ((phase + w * tau).sin() - phase.sin());
+        let lat_dot = p.amplitude * w * (phase + w * tau).cos();
+        let fwd = p.v_p * tau;
+        let w_hd = [
+            w_h0[0] + fx * fwd - fy * lat,
+            w_h0[1] + fy * fwd + fx * lat,
+            w_h0[2],
+        ];
+        let w_hd_dot = [fx * p.v_p - fy * lat_dot, fy * p.v_p + fx * lat_dot, 0.0];
+        self.flat_law(self.rear, m, w_hd, w_hd_dot, Phase::Approach)
+    }
+
+    fn head_adaptive(&mut self, m: &Measurement<NJ>) -> Result<Command<NJ>, ControlError> {
+        let PhaseState::HeadAdaptive {
+            w_r,
+            mut ramp,
+            started,
+        } = self.phase
+        else {
+            unreachable!()
+        };
+        let g = &self.geometry;
+        let n_h = g.head_adaptive_wheels;
+        let s = self.state([0.0; 3], m.psi, w_r);
+        self.robot.evaluate_head(&s, &mut self.head);
+        let r_h: [f64; 3] = self.head.r_h.into();
+        let r_final = [g.wheel_radius, 0.0, 0.0];
+        if !started {
+            ramp = Ramp::new(
+                r_h,
+                r_final,
+                m.t,
+                self.params.interpolation_time.max(self.ham_time(&r_h)),
+            );
+            self.phase = PhaseState::HeadAdaptive {
+                w_r,
+                ramp,
+                started: true,
+            };
+        }
+        let (r_hd, r_hd_dot) = ramp.at(m.t);
+        let close = (r_h[0] - r_final[0]).abs() <= self.params.ham_tolerance[0]
+            && r_h[1].abs() <= self.params.ham_tolerance[1]
+            && r_h[2].abs() <= self.params.ham_tolerance[1];
+        if started && ramp.done(m.t) && close {
+            let w_h = Self::head_pose(&self.front, m);
+            let straddle = Straddling {
+                i_fe: 1,
+                i_re: n_h,
+                front_transition: false,
+                w_h0: w_h,
+                t0: m.t,
+                r_ramp: Ramp::new([0.0; 3], [0.0; 3], m.t, 0.0),
+                psi_ramp: Ramp::new([0.0], [0.0], m.t, 0.0),
+                lift_since: m.t,
+            };
+            self.phase = PhaseState::Straddle(straddle);
+            self.restart_r_ramp(m, w_h)?;
+            let mut cmd = self.straddle(m)?;
+            cmd.status.switched = true;
+            return Ok(cmd);
+        }
+        let k = self.params.k_c;
+        let y = SVector::<f64, 5>::from([
+            r_hd_dot[0] + k[0] * (r_hd[0] - r_h[0]),
+            r_hd_dot[1] + k[1] * (r_hd[1] - r_h[1]),
+            r_hd_dot[2] + k[2] * (r_hd[2] - r_h[2]),
+            0.0,
+            0.0,
+        ]);
+        let mut j_h = SMatrix::<f64, 5, NJ>::zeros();
+        j_h.fixed_rows_mut::<3>(0).copy_from(&self.head.j_h);
+        let pinv = DampedPinv::<NJ>::new(
+            j_h,
+            3,
+            self.params.dls_threshold,
+            self.params.dls_max_damping,
+        )
+        .map_err(|_| ControlError::Numerical("J_h"))?;
+        let l = self.head.eta * self.params.k_v;
+        let rates = pinv.solve(&y) + pinv.null_space(&l);
+        let mut psi_dot = [0.0; NJ];
+        psi_dot[..2 * n_h].copy_from_slice(&rates.as_slice()[..2 * n_h]);
+        let mut status = self.blank_status(Phase::HeadAdaptive);
+        status.r_h = r_h;
+        status.r_hd = r_hd;
+        status.i_fe = 1;
+        status.i_re = n_h;
+        status.sigma_min = pinv.sigma_min;
+        status.damping = pinv.damping;
+        status.w_h = Self::head_pose(&self.rear, m);
+        status.w_hd = status.w_h;
+        Ok(Command { psi_dot, status })
+    }
+
+    /// Interpolation time of the head adaptive motion: `d_1` moves at most 2 cm/s.
+    fn ham_time(&self, r_h: &[f64; 3]) -> f64 {
+        (r_h[0] - self.geometry.wheel_radius).abs() / 0.02
+    }
+
+    fn config(&self, st: &Straddling) -> Config {
+        if st.i_re <= N {
+            Config::Straddle {
+                i_fe: st.i_fe,
+                n_c: st.i_re - st.i_fe + 1,
+            }
+        } else {
+            Config::FreeTail { i_fe: st.i_fe }
+        }
+    }
+
+    /// Restart the interpolation of `r` from its present value (after a switch).
+    fn restart_r_ramp(&mut self, m: &Measurement<NJ>, w_h: [f64; 3]) -> Result<(), ControlError> {
+        let PhaseState::Straddle(mut st) = self.phase else {
+            return Ok(());
+        };
+        let config = self.config(&st);
+        let s = self.state(w_h, m.psi, [0.0; 3]);
+        self.robot.evaluate(config, &s, &mut self.bundle)?;
+        let r: [f64; 3] = self.bundle.r.into();
+        let mut end = [self.geometry.wheel_radius, 0.0, 0.0];
+        for i in self.bundle.dims.r_len..3 {
+            end[i] = r[i];
+        }
+        st.r_ramp = Ramp::new(r, end, m.t, self.params.interpolation_time);
+        self.phase = PhaseState::Straddle(st);
+        Ok(())
+    }
+
+    fn straddle(&mut self, m: &Measurement<NJ>) -> Result<Command<NJ>, ControlError> {
+        let w_h = Self::head_pose(&self.front, m);
+        let mut switched = false;
+        // Propagation of the connection part (12)-(18); at most a few switches a cycle.
+        for _ in 0..4 {
+            let PhaseState::Straddle(mut st) = self.phase else {
+                unreachable!()
+            };
+            let config = self.config(&st);
+            let s = self.state(w_h, m.psi, [0.0; 3]);
+            self.robot.evaluate(config, &s, &mut self.bundle)?;
+            let n_c = st.i_re - st.i_fe + 1;
+            let c_psi_1 = m.psi[2 * st.i_fe - 1];
+            if !st.front_transition && st.i_re <= N && n_c < self.params.n_c_max {
+                // rear-end transition (12)-(13)
+                st.i_re += 1;
+                st.lift_since = m.t;
+                self.phase = PhaseState::Straddle(st);
+                self.restart_r_ramp(m, w_h)?;
+                switched = true;
+                continue;
+            }
+            if !st.front_transition
+                && self.bundle.d_e < self.params.eps_d
+                && (st.i_re > N || n_c > self.params.n_c_min)
+            {
+                // front-end transition starts (14)-(15): add c_psi_1 (16)-(17)
+                st.front_transition = true;
+                st.psi_ramp = Ramp::new([c_psi_1], [0.0], m.t, self.params.interpolation_time);
+                self.phase = PhaseState::Straddle(st);
+                switched = true;
+                continue;
+            }
+            if st.front_transition && st.psi_ramp.done(m.t) && c_psi_1.abs() < self.params.eps_psi {
+                // front-end transition ends (18)
+                st.i_fe += 1;
+                st.front_transition = false;
+                st.lift_since = m.t;
+                if st.i_fe == N {
+                    self.phase = PhaseState::OnFront {
+                        w_h0: st.w_h0,
+                        t0: st.t0,
+                    };
+                    let mut cmd = self.on_front(m)?;
+                    cmd.status.switched = true;
+                    return Ok(cmd);
+                }
+                self.phase = PhaseState::Straddle(st);
+                self.restart_r_ramp(m, w_h)?;
+                switched = true;
+                continue;
+            }
+            break;
+        }
+        let PhaseState::Straddle(st) = self.phase else {
+            unreachable!()
+        };
+        let mut cmd = self.straddle_law(m, &st, w_h)?;
+        cmd.status.switched = switched;
+        Ok(cmd)
+    }
+
+    /// (26), (31), (32) for the configuration in `self.bundle`.
+    fn straddle_law(
+        &self,
+        m: &Measurement<NJ>,
+        st: &Straddling,
+        w_h: [f64; 3],
+    ) -> Result<Command<NJ>, ControlError> {
+        let b = &self.bundle;
+        let d = b.dims;
+        let p = &self.params;
+        let (w_hd, w_hd_dot) = head_trajectory(p, st.w_h0, st.t0, m.t);
+        let v = self.head_velocity(w_h, w_hd, w_hd_dot);
+        // (26)
+        let psi_f = Self::triangular_solve(&b.a1, &b.b1, &v, d.n_f);
+        // (29)-(30): H1~ = H1 G1, H2~ = H1 G2, H3~ = H2, with rows [r; c_psi_1; D]
+        let (r_d, r_d_dot) = st.r_ramp.at(m.t);
+        let mut h1 = Task::<3>::zeros();
+        let mut h2 = Task::<N>::zeros();
+        let mut h3 = Task::<MC>::zeros();
+        let mut y = SVector::<f64, 5>::zeros();
+        let mut rows = 0;
+        let hg1 = b.h1 * b.g1;
+        let hg2 = b.h1 * b.g2;
+        let copy_row =
+            |src: usize, dst: usize, h1: &mut Task<3>, h2: &mut Task<N>, h3: &mut Task<MC>| {
+                h1.set_row(dst, &hg1.row(src));
+                h2.set_row(dst, &hg2.row(src));
+                h3.set_row(dst, &b.h2.row(src));
+            };
+        for i in 0..d.r_len {
+            copy_row(i, rows, &mut h1, &mut h2, &mut h3);
+            y[rows] = r_d_dot[i] + p.k_c[i] * (r_d[i] - b.r[i]);
+            rows += 1;
+        }
+        if st.front_transition {
+            // c_psi_1 is the first connection joint: H-hat's row [0 0 0 1 0 ..] (17)
+            h3[(rows, 0)] = 1.0;
+            let (cd, cd_dot) = st.psi_ramp.at(m.t);
+            y[rows] = cd_dot[0] + p.k_c[0] * (cd[0] - m.psi[2 * st.i_fe - 1]);
+            rows += 1;
+        }
+        if d.r_len > 0 {
+            copy_row(d.r_len, rows, &mut h1, &mut h2, &mut h3);
+            y[rows] = 0.0;
+            rows += 1;
+        }
+        let rhs = y - h1 * v - h2 * psi_f;
+        let pinv = DampedPinv::<MC>::new(h3, rows, p.dls_threshold, p.dls_max_damping)
+            .map_err(|_| ControlError::Numerical("H3-tilde"))?;
+        let ramp = if p.lift_ramp_time > 0.0 {
+            ((m.t - st.lift_since) / p.lift_ramp_time).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        let l = b.eta * (p.k_v * ramp);
+        // (31)
+        let psi_c = pinv.solve(&rhs) + pinv.null_space(&l);
+        // (32)
+        let w_r_dot = b.je1 * v + b.je2 * psi_f + b.je3 * psi_c;
+        let psi_r = Self::triangular_solve(&b.a2, &b.b2, &w_r_dot, d.n_r);
+
+        let mut psi_dot = [0.0; NJ];
+        for k in 0..d.n_f {
+            psi_dot[2 * k] = psi_f[k]; // yaw joint 2k+1
+        }
+        for k in 1..d.n_f {
+            psi_dot[2 * k - 1] = -p.k_hold * m.psi[2 * k - 1]; // pitch joint 2k
+        }
+        let first_c = 2 * st.i_fe; // 1-based joint number
+        for c in 0..d.m_c {
+            psi_dot[first_c - 1 + c] = psi_c[c];
+        }
+        if st.i_re <= N {
+            for k in 0..d.n_r {
+                let yaw = 2 * (st.i_re + k) + 1;
+                psi_dot[yaw - 1] = psi_r[k];
+                if k > 0 {
+                    psi_dot[yaw - 2] = -p.k_hold * m.psi[yaw - 2];
+                }
+            }
+        }
+        let mut status = self.blank_status(Phase::Straddle);
+        status.i_fe = st.i_fe;
+        status.i_re = st.i_re;
+        status.front_transition = st.front_transition;
+        status.w_h = w_h;
+        status.w_hd = w_hd;
+        status.r = b.r.into();
+        status.r_d = r_d;
+        status.r_len = d.r_len;
+        status.sigma_min = pinv.sigma_min;
+        status.damping = pinv.damping;
+        let a2je1 = b.a2 * b.je1;
+        let gram: Matrix3<f64> = b.a1.transpose() * b.a1 + a2je1.transpose() * a2je1;
+        status.cond_a = condition_from_gram(&gram);
+        Ok(Command { psi_dot, status })
+    }
+
+    fn on_front(&mut self, m: &Measurement<NJ>) -> Result<Command<NJ>, ControlError> {
+        let PhaseState::OnFront { w_h0, t0 } = self.phase else {
+            unreachable!()
+        };
+        let (w_hd, w_hd_dot) = head_trajectory(&self.params, w_h0, t0, m.t);
+        self.flat_law(self.front, m, w_hd, w_hd_dot, Phase::OnFront)
+    }
+}

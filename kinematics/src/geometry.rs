@@ -154,11 +154,12 @@ impl Geometry {
                 ),
             ));
         }
-        if !(2..=raw.wheels).contains(&raw.head_adaptive_wheels) {
+        if !(2..raw.wheels).contains(&raw.head_adaptive_wheels) {
             return Err(err(
                 "head_adaptive_wheels",
                 format!(
-                    "must be from 2 to wheels = {n}, found {}",
+                    "must be from 2 to wheels - 1 = {}, found {}",
+                    n - 1,
                     raw.head_adaptive_wheels
                 ),
             ));

@@ -1,0 +1,83 @@
+//! Controller parameters: Table 1 of the paper plus the choices it leaves open.
+
+use kinematics::Redundancy;
+
+/// Every number the controller uses. Scenario files fill it; see
+/// `scenarios/condition1.toml` for each field's meaning and default.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Params {
+    /// Control cycle [s] (0.2 in the paper).
+    pub dt: f64,
+    /// `K_p` of (26): head tracking gains [1/s].
+    pub k_p: [f64; 3],
+    /// `K_c` of (31): connection part gains [1/s].
+    pub k_c: [f64; 3],
+    /// `k_v` of the redundancy term `l = k_v eta^T`.
+    pub k_v: f64,
+    /// `d_d`, `d_r`, `g1`, `g2` of (37)-(39).
+    pub redundancy: Redundancy,
+    /// `n_c_min`, `n_c_max` of (12), (15).
+    pub n_c_min: usize,
+    pub n_c_max: usize,
+    /// `eps_d` of (14) [m] and `eps_psi` of (18) [rad].
+    pub eps_d: f64,
+    pub eps_psi: f64,
+    /// Target (46): `v_p` [m/s], `A` [m], `T` [s], `theta_hd` [rad].
+    pub v_p: f64,
+    pub amplitude: f64,
+    pub period: f64,
+    pub theta_hd: f64,
+    /// Phase of the wave (46) at the start of the approach [rad]: the approach
+    /// target continues the path the body lies on.
+    pub approach_phase: f64,
+    /// Time over which a target is interpolated after a switch [s].
+    pub interpolation_time: f64,
+    /// Time over which `k_v` ramps up after a wheel joins the connection part [s]
+    /// (0: switch on at full strength, as the paper does).
+    pub lift_ramp_time: f64,
+    /// Head adaptive motion: starts when the head is this close to the edge
+    /// (projected, along the rear plane) [m]; ends when `|r_h - r_hd|` is within
+    /// `ham_tolerance` (metres for `d_1`, radians for the angles) after the interpolation.
+    pub ham_start_distance: f64,
+    pub ham_tolerance: [f64; 2],
+    /// Gain holding the pitch joints of the flat parts at zero [1/s].
+    pub k_hold: f64,
+    /// Damped least squares: damping starts when the smallest singular value
+    /// falls below `dls_threshold` and reaches `dls_max_damping` at zero.
+    pub dls_threshold: f64,
+    pub dls_max_damping: f64,
+}
+
+impl Params {
+    /// Table 1, condition 1, with this project's defaults for what the paper leaves open.
+    pub fn condition1() -> Params {
+        Params {
+            dt: 0.2,
+            k_p: [1.0; 3],
+            k_c: [1.0; 3],
+            k_v: 3.0,
+            redundancy: Redundancy {
+                d_d: 0.272,
+                d_r: 0.272,
+                g1: 0.7,
+                g2: 0.3,
+            },
+            n_c_min: 3,
+            n_c_max: 4,
+            eps_d: 0.029,
+            eps_psi: std::f64::consts::PI / 180.0,
+            v_p: 0.01,
+            amplitude: 0.25,
+            period: 90.0,
+            theta_hd: std::f64::consts::PI,
+            approach_phase: 0.0,
+            interpolation_time: 2.0,
+            lift_ramp_time: 3.0,
+            ham_start_distance: 0.02,
+            ham_tolerance: [0.001, 0.5f64.to_radians()],
+            k_hold: 1.0,
+            dls_threshold: 0.02,
+            dls_max_damping: 0.05,
+        }
+    }
+}

@@ -1,0 +1,8 @@
+//! The kinematic simulation of the paper's experiments.
+
+pub mod log;
+pub mod metrics;
+pub mod plant;
+pub mod pose;
+pub mod run;
+pub mod scenario;

@@ -1,0 +1,226 @@
+//! The kinematic plant: the robot moves as its grounded wheels allow.
+//!
+//! The pose is the head position and head-link frame `R_1` plus the joint
+//! angles. Each sub-step, the twist of the head frame is the least-squares
+//! solution of the grounded wheels' constraints (no velocity along the axle,
+//! none along the plane's normal) given the commanded joint rates; the
+//! residual is how fast the wheels would have to skid. A wheel is grounded
+//! when it is within `contact_tolerance` of the terrain under it and the
+//! commanded motion does not lift it off (a wheel can push on the ground, not
+//! pull). Contacts and clearances come from the 3-D body model.
+
+use kinematics::Geometry;
+use kinematics::body::{Body, from_head, from_wheel};
+use kinematics::frames::FrontPlane;
+use nalgebra::{Matrix3, Matrix6, Rotation3, SVector, Vector3, Vector6};
+
+/// Weight of a grounded wheel's normal constraint against its axle constraint.
+pub const NORMAL_WEIGHT: f64 = 1e3;
+
+/// The true state of the robot.
+#[derive(Clone, Debug)]
+pub struct Plant {
+    pub geometry: Geometry,
+    pub front: FrontPlane<f64>,
+    pub head: Vector3<f64>,
+    pub r1: Matrix3<f64>,
+    pub psi: Vec<f64>,
+    pub contact_tolerance: f64,
+}
+
+/// What one control cycle of motion did.
+#[derive(Clone, Debug, Default)]
+pub struct StepReport {
+    /// Largest skid speed (axle or normal direction) of a grounded wheel [m/s].
+    pub skid: f64,
+    /// Grounded wheels at the last sub-step (index 0 is wheel 1).
+    pub grounded: Vec<bool>,
+    /// A joint reached its hard stop at `psi_lim`.
+    pub joint_stop: bool,
+}
+
+/// Which surface a point is over, and its height above it.
+pub fn surface_at(g: &Geometry, front: &FrontPlane<f64>, p: &Vector3<f64>) -> (Vector3<f64>, f64) {
+    if front.x_of(p) >= 0.0 {
+        (front.normal(), front.height_of(p) - g.wheel_radius)
+    } else {
+        (Vector3::z(), p.z - g.wheel_radius)
+    }
+}
+
+/// Smallest clearance of the body's centre line (MODEL.md §2), sampling each
+/// link at `samples + 1` points; returns it with the link it was found on.
+pub fn min_clearance(
+    g: &Geometry,
+    front: &FrontPlane<f64>,
+    body: &Body<f64>,
+    samples: usize,
+) -> (f64, usize) {
+    let mut best = (f64::INFINITY, 0);
+    for j in 1..=2 * g.wheels {
+        let (a, b) = (body.points[j - 1], body.points[j]);
+        for s in 0..=samples {
+            let p = a + (b - a) * (s as f64 / samples as f64);
+            let c = kinematics::body::clearance(g, front, &p);
+            if c < best.0 {
+                best = (c, j);
+            }
+        }
+    }
+    best
+}
+
+impl Plant {
+    pub fn body(&self) -> Body<f64> {
+        from_head(&self.geometry, self.head, self.r1, &self.psi)
+    }
+
+    /// Velocity of every wheel from the joint rates with the frame of the link
+    /// behind wheel `base` held still (joints ahead of it swing the front,
+    /// joints behind it the rear).
+    fn relative_wheel_velocities(
+        &self,
+        body: &Body<f64>,
+        psi_dot: &[f64],
+        base: usize,
+    ) -> Vec<Vector3<f64>> {
+        let n = self.geometry.wheels;
+        let base_link = base_link(base, n);
+        (1..=n)
+            .map(|k| {
+                let p = body.wheel(k);
+                let mut v = Vector3::zeros();
+                for j in 1..2 * n {
+                    let r = body.frame(j);
+                    let axis = if j % 2 == 1 { r.column(2) } else { r.column(1) };
+                    let swing = axis.cross(&(p - body.points[j])) * psi_dot[j - 1];
+                    // joint j joins link j (ahead) to link j+1 (behind); wheel k is at points[2k]
+                    if j >= base_link && 2 * k > j {
+                        v += swing;
+                    } else if j < base_link && 2 * k < j {
+                        v -= swing;
+                    }
+                }
+                v
+            })
+            .collect()
+    }
+
+    /// Least-squares twist `(v, w)` of the base wheel's point and frame for the
+    /// wheels in `set`: axle and normal constraints, normal ones weighted.
+    fn solve_twist(
+        rows: &[(usize, Vector3<f64>, Vector3<f64>)],
+        set: &[bool],
+        rel: &[Vector3<f64>],
+        body: &Body<f64>,
+        origin: &Vector3<f64>,
+    ) -> Vector6<f64> {
+        let mut ata = Matrix6::<f64>::identity() * 1e-10;
+        let mut atb = Vector6::<f64>::zeros();
+        for &(k, axle, normal) in rows {
+            if !set[k - 1] {
+                continue;
+            }
+            let arm = body.wheel(k) - origin;
+            // The ground is rigid and friction finite: not sinking in or lifting off
+            // (normal rows) weighs far more than not skidding (axle rows).
+            for (u, w) in [(axle, 1.0), (normal, NORMAL_WEIGHT)] {
+                let row = SVector::<f64, 6>::from_iterator(
+                    u.iter().copied().chain(arm.cross(&u).iter().copied()),
+                );
+                ata += row * row.transpose() * (w * w);
+                atb += row * (-u.dot(&rel[k - 1]) * w * w);
+            }
+        }
+        ata.cholesky()
+            .map(|c| c.solve(&atb))
+            .unwrap_or_else(Vector6::zeros)
+    }
+
+    /// Advance by `dt` with the joint rates held, in `substeps` steps.
+    /// `support[k-1]` says whether the control scheme rests wheel `k` on the
+    /// ground (a kinematic model cannot tell which part of a robot lifts when a
+    /// joint bends; statics would). A wheel bears load when it is in `support`
+    /// and in contact; a wheel outside `support` moves freely, so if it hits the
+    /// ground that shows as penetration.
+    pub fn advance(
+        &mut self,
+        psi_dot: &[f64],
+        dt: f64,
+        substeps: usize,
+        support: &[bool],
+    ) -> StepReport {
+        let g = self.geometry.clone();
+        let n = g.wheels;
+        let h = dt / substeps as f64;
+        let mut report = StepReport::default();
+        for _ in 0..substeps {
+            let body = self.body();
+            let mut rows = Vec::new();
+            let mut set = vec![false; n];
+            for k in 1..=n {
+                let (normal, clearance) = surface_at(&g, &self.front, body.wheel(k));
+                if support[k - 1] && clearance.abs() <= self.contact_tolerance {
+                    rows.push((k, body.axle(k), normal));
+                    set[k - 1] = true;
+                }
+            }
+            // the base: the middle grounded wheel (or wheel 1 when none is)
+            let grounded: Vec<usize> = rows.iter().map(|r| r.0).collect();
+            let base = grounded.get(grounded.len() / 2).copied().unwrap_or(1);
+            let rel = self.relative_wheel_velocities(&body, psi_dot, base);
+            let origin = *body.wheel(base);
+            let xi = Self::solve_twist(&rows, &set, &rel, &body, &origin);
+            let (v, w) = (
+                xi.fixed_rows::<3>(0).into_owned(),
+                xi.fixed_rows::<3>(3).into_owned(),
+            );
+            report.skid = report.skid.max(
+                rows.iter()
+                    .map(|&(k, axle, normal)| {
+                        let u = v + w.cross(&(body.wheel(k) - origin)) + rel[k - 1];
+                        axle.dot(&u).abs().max(normal.dot(&u).abs())
+                    })
+                    .fold(0.0, f64::max),
+            );
+            report.grounded = set;
+            // move the base link exactly (a screw motion), then rebuild the body
+            let (rot, shift) = screw(&(v - w.cross(&origin)), &w, h);
+            let base_frame = rot * body.frame(base_link(base, n));
+            let base_point = rot * origin + shift;
+            for (q, rate) in self.psi.iter_mut().zip(psi_dot) {
+                *q += rate * h;
+                if q.abs() > g.joint_limit {
+                    *q = q.clamp(-g.joint_limit, g.joint_limit);
+                    report.joint_stop = true;
+                }
+            }
+            let moved = from_wheel(&g, base, base_point, base_frame, &self.psi);
+            self.head = *moved.head();
+            self.r1 = *moved.frame(1);
+        }
+        // keep R_1 a rotation
+        let r = Rotation3::from_matrix(&self.r1);
+        self.r1 = *r.matrix();
+        report
+    }
+}
+
+/// The link whose frame the plant moves for base wheel `k`: the one behind it
+/// (`2k + 1`), or link `2n` for the tail.
+fn base_link(k: usize, n: usize) -> usize {
+    if k == n { 2 * n } else { 2 * k + 1 }
+}
+
+/// The rigid motion after time `h` of the constant twist with angular velocity
+/// `w` and velocity `v0` of the world origin: `p -> rot p + shift`.
+pub fn screw(v0: &Vector3<f64>, w: &Vector3<f64>, h: f64) -> (Matrix3<f64>, Vector3<f64>) {
+    let speed = w.norm();
+    if speed * h < 1e-12 {
+        return (Matrix3::identity(), v0 * h);
+    }
+    let k = w / speed;
+    let rot = *Rotation3::new(w * h).matrix();
+    let shift = (Matrix3::identity() - rot) * k.cross(v0) / speed + k * k.dot(v0) * h;
+    (rot, shift)
+}

@@ -1,0 +1,216 @@
+//! Running a scenario: controller and plant in a loop, logged.
+
+use super::log::{LogWriter, Row};
+use super::metrics::{Metrics, measure};
+use super::plant::{Plant, min_clearance};
+use super::scenario::Scenario;
+use anyhow::{Context, Result, anyhow, bail};
+use controller::{Controller, Measurement, Terrain};
+use kinematics::RobotKinematics;
+use kinematics::frames::{FrontPlane, rot_z};
+use kinematics::interface::RobotVisitor;
+use nalgebra::Vector3;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Set by Ctrl-C: the run stops at the end of the cycle and leaves a valid, truncated log.
+pub static STOP: AtomicBool = AtomicBool::new(false);
+
+/// The outcome of a run.
+pub struct RunResult {
+    pub rows: Vec<Row>,
+    pub metrics: Metrics,
+    /// How the run ended: `complete`, `interrupted`, or the controller's error.
+    pub ended: String,
+}
+
+/// Options of a run beyond the scenario file.
+#[derive(Clone, Debug, Default)]
+pub struct RunOptions {
+    /// Write the log here (a `log.csv` in the scenario's output folder if None and `write` is set).
+    pub write: bool,
+    pub progress: bool,
+}
+
+struct Runner<'a> {
+    scenario: &'a Scenario,
+    options: RunOptions,
+}
+
+impl RobotVisitor for Runner<'_> {
+    type Output = Result<RunResult>;
+    fn visit<const N: usize, const NJ: usize, const MC: usize, R: RobotKinematics<N, NJ, MC>>(
+        self,
+        robot: &R,
+    ) -> Result<RunResult> {
+        let sc = self.scenario;
+        if robot.geometry() != &sc.geometry {
+            bail!(
+                "{}: the generated code for robot `{}` differs from {}; regenerate with `{}`",
+                sc.file,
+                sc.geometry.name,
+                sc.robot_file,
+                codegen::robot::regenerate_command(&sc.robot_file)
+            );
+        }
+        let g = &sc.geometry;
+        let front = FrontPlane::new(sc.p_front, sc.theta_front);
+        let mut plant = Plant {
+            geometry: g.clone(),
+            front,
+            head: Vector3::new(sc.head[0], sc.head[1], g.wheel_radius),
+            r1: rot_z(sc.heading),
+            psi: sc.psi.clone(),
+            contact_tolerance: sc.contact_tolerance,
+        };
+        let terrain = Terrain {
+            p_front: sc.p_front,
+            theta_front: sc.theta_front,
+        };
+        let mut ctl = Controller::<_, N, NJ, MC>::new(RobotRef(robot), sc.params, terrain);
+        let mut writer = if self.options.write {
+            std::fs::create_dir_all(&sc.output)
+                .with_context(|| format!("creating {}", sc.output.display()))?;
+            Some(LogWriter::create(&sc.output.join("log.csv"), NJ)?)
+        } else {
+            None
+        };
+        let dt = sc.params.dt;
+        let cycles = (sc.duration / dt).round() as usize;
+        let mut rows = Vec::with_capacity(cycles);
+        let mut ended = "complete".to_string();
+        let mut last_phase = String::new();
+        for cycle in 0..cycles {
+            if STOP.load(Ordering::Relaxed) {
+                ended = "interrupted".into();
+                break;
+            }
+            let t = cycle as f64 * dt;
+            let mut psi = [0.0; NJ];
+            psi.copy_from_slice(&plant.psi);
+            let meas = Measurement {
+                t,
+                head_position: plant.head.into(),
+                head_axis: plant.r1.column(0).into_owned().into(),
+                psi,
+            };
+            let cmd = match ctl.step(&meas) {
+                Ok(c) => c,
+                Err(e) => {
+                    ended = format!("controller error at t = {t:.1} s: {e}");
+                    break;
+                }
+            };
+            let body = plant.body();
+            let (clearance, link) = min_clearance(g, &front, &body, 20);
+            let support = resting_wheels(&cmd.status, N);
+            let report = plant.advance(&cmd.psi_dot, dt, sc.substeps, &support);
+            let st = cmd.status;
+            let mut r1 = [0.0; 9];
+            for (k, x) in r1.iter_mut().enumerate() {
+                *x = body.frame(1)[(k / 3, k % 3)];
+            }
+            let row = Row {
+                t,
+                phase: st.phase.name().into(),
+                i_fe: st.i_fe,
+                i_re: st.i_re,
+                front_transition: st.front_transition,
+                switched: st.switched,
+                w_h: st.w_h,
+                w_hd: st.w_hd,
+                r: st.r,
+                r_d: st.r_d,
+                r_len: st.r_len,
+                r_h: st.r_h,
+                r_hd: st.r_hd,
+                psi: meas.psi.to_vec(),
+                psi_dot: cmd.psi_dot.to_vec(),
+                head: meas.head_position,
+                r1,
+                min_clearance: clearance,
+                clearance_link: link,
+                sigma_min: st.sigma_min,
+                damping: st.damping,
+                cond_a: st.cond_a,
+                skid: report.skid,
+                grounded: report
+                    .grounded
+                    .iter()
+                    .map(|&x| if x { '1' } else { '0' })
+                    .collect(),
+                speed_limited: st.speed_limited,
+                angle_limited: st.angle_limited,
+                joint_stop: report.joint_stop,
+                degraded: st.degraded(),
+            };
+            if let Some(w) = writer.as_mut() {
+                w.write(&row)?;
+            }
+            if self.options.progress {
+                let phase = format!("{} i_fe={} i_re={}", row.phase, row.i_fe, row.i_re);
+                if phase != last_phase || cycle % 100 == 0 {
+                    eprintln!("  t = {t:6.1} / {:.0} s  {phase}", sc.duration);
+                    last_phase = phase;
+                }
+            }
+            rows.push(row);
+        }
+        if let Some(w) = writer {
+            w.finish(&ended)?;
+        }
+        let settle = sc.params.interpolation_time
+            + 3.0 / sc.params.k_c.iter().fold(f64::INFINITY, |a, &k| a.min(k));
+        let metrics = measure(g, &front, &rows, settle);
+        Ok(RunResult {
+            rows,
+            metrics,
+            ended,
+        })
+    }
+}
+
+/// Wheels the control scheme rests on the ground in the phase `st` reports.
+pub fn resting_wheels(st: &controller::Status, n: usize) -> Vec<bool> {
+    use controller::Phase;
+    (1..=n)
+        .map(|k| match st.phase {
+            Phase::Approach | Phase::OnFront => true,
+            Phase::HeadAdaptive => k >= st.i_re,
+            Phase::Straddle => k <= st.i_fe || k >= st.i_re,
+        })
+        .collect()
+}
+
+/// Borrowed robot kinematics (the controller owns its robot).
+struct RobotRef<'a, R>(&'a R);
+
+impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>
+    RobotKinematics<N, NJ, MC> for RobotRef<'_, R>
+{
+    fn geometry(&self) -> &kinematics::Geometry {
+        self.0.geometry()
+    }
+    fn evaluate(
+        &self,
+        c: kinematics::Config,
+        s: &kinematics::State<NJ>,
+        out: &mut kinematics::Bundle<N, MC>,
+    ) -> Result<(), kinematics::UnsupportedConfig> {
+        self.0.evaluate(c, s, out)
+    }
+    fn evaluate_head(&self, s: &kinematics::State<NJ>, out: &mut kinematics::HeadBundle<N, NJ>) {
+        self.0.evaluate_head(s, out)
+    }
+}
+
+/// Run `scenario` on its robot's generated kinematics.
+pub fn run(scenario: &Scenario, options: RunOptions) -> Result<RunResult> {
+    generated::visit(&scenario.geometry.name, Runner { scenario, options }).ok_or_else(|| {
+        anyhow!(
+            "{}: no generated code for robot `{}`; generate it with `{}` and rebuild",
+            scenario.file,
+            scenario.geometry.name,
+            codegen::robot::regenerate_command(&scenario.robot_file)
+        )
+    })?
+}

@@ -1,0 +1,58 @@
+//! The kinematic plant against cases with known answers.
+
+use kinematics::frames::{FrontPlane, rot_z};
+use nalgebra::Vector3;
+use snakecross::sim::plant::Plant;
+
+fn paper_plant(psi: Vec<f64>) -> Plant {
+    let g = generated::paper::geometry();
+    Plant {
+        front: FrontPlane::new([0.595, 0.146, 0.097], [-0.107, 0.0, 0.0]),
+        head: Vector3::new(0.0, 0.0, g.wheel_radius),
+        r1: rot_z(std::f64::consts::PI),
+        psi,
+        contact_tolerance: 0.002,
+        geometry: g,
+    }
+}
+
+#[test]
+fn moving_only_the_front_joints_leaves_the_rest_of_the_body_where_it_is() {
+    let mut psi = vec![0.0; 17];
+    for (j, q) in psi.iter_mut().enumerate() {
+        if j % 2 == 0 {
+            *q = 0.3 * ((j as f64) * 0.7).sin();
+        }
+    }
+    let mut plant = paper_plant(psi);
+    let before = plant.body();
+    let mut rates = vec![0.0; 17];
+    rates[3] = -0.2; // pitch joint 4 (at wheel 2), negative: lifts wheel 1 and the head
+    rates[0] = -0.1; // yaw joint 1 swings the head
+    let mut support = vec![true; 9];
+    support[0] = false;
+    let report = plant.advance(&rates, 0.2, 50, &support);
+    let after = plant.body();
+    // wheel 1 is lifted by joint 2: not grounded; wheels 2..9 stay
+    assert!(!report.grounded[0], "{:?}", report.grounded);
+    for k in 2..=9 {
+        assert!(
+            report.grounded[k - 1],
+            "wheel {k} should stay grounded: {:?}",
+            report.grounded
+        );
+        let moved = (after.wheel(k) - before.wheel(k)).norm();
+        assert!(moved < 1e-6, "wheel {k} moved {moved}");
+    }
+    assert!(report.skid < 1e-9);
+    // the front turned about wheel 2's axle by the 0.04 rad joint 4 moved
+    let a = before.axle(2);
+    let turn = nalgebra::Rotation3::new(a * -0.04);
+    let expected = before.wheel(2) + turn * (before.wheel(1) - before.wheel(2));
+    assert!(
+        (after.wheel(1) - expected).norm() < 1e-6,
+        "wheel 1 at {}, expected {expected}",
+        after.wheel(1)
+    );
+    assert!(after.wheel(1).z > before.wheel(1).z + 0.005);
+}
