@@ -439,7 +439,10 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         };
         let g = &self.geometry;
         let n_h = g.head_adaptive_wheels;
-        let s = self.state([0.0; 3], m.psi, w_r);
+        // V of the head adaptive motion: the lifting term (38) only (g1 = 0); the
+        // joint-limit term would straighten the undulating front part and swing the head.
+        let mut s = self.state([0.0; 3], m.psi, w_r);
+        s.redundancy.g1 = 0.0;
         self.robot.evaluate_head(&s, &mut self.head);
         let r_h: [f64; 3] = self.head.r_h.into();
         let r_final = [g.wheel_radius, 0.0, 0.0];
@@ -495,7 +498,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             self.params.dls_max_damping,
         )
         .map_err(|_| ControlError::Numerical("J_h"))?;
-        let l = self.head.eta * self.params.k_v;
+        let l = self.head.eta * self.params.ham_k_v;
         let rates = pinv.solve(&y) + pinv.null_space(&l);
         let mut psi_dot = [0.0; NJ];
         psi_dot[..2 * n_h].copy_from_slice(&rates.as_slice()[..2 * n_h]);
@@ -617,7 +620,17 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         let b = &self.bundle;
         let d = b.dims;
         let p = &self.params;
-        let (w_hd, w_hd_dot) = head_trajectory(p, st.w_h0, st.t0, m.t);
+        let (mut w_hd, mut w_hd_dot) = head_trajectory(p, st.w_h0, st.t0, m.t);
+        // w_h became a controlled variable at the end of the head adaptive
+        // motion: its heading target is interpolated from the value there.
+        let heading = Ramp::new(
+            [st.w_h0[2]],
+            [st.w_h0[2] + angle_error(p.theta_hd, st.w_h0[2])],
+            st.t0,
+            p.interpolation_time,
+        );
+        let (th, th_dot) = heading.at(m.t);
+        (w_hd[2], w_hd_dot[2]) = (th[0], th_dot[0]);
         let v = self.head_velocity(w_h, w_hd, w_hd_dot);
         // (26)
         let psi_f = Self::triangular_solve(&b.a1, &b.b1, &v, d.n_f);

@@ -39,6 +39,8 @@ pub struct Params {
     /// (projected, along the rear plane) [m]; ends when `|r_h - r_hd|` is within
     /// `ham_tolerance` (metres for `d_1`, radians for the angles) after the interpolation.
     pub ham_start_distance: f64,
+    /// `k_v` of the head adaptive motion's redundancy term (0: minimal-norm joint motion).
+    pub ham_k_v: f64,
     pub ham_tolerance: [f64; 2],
     /// Gain holding the pitch joints of the flat parts at zero [1/s].
     pub k_hold: f64,
@@ -74,6 +76,7 @@ impl Params {
             interpolation_time: 2.0,
             lift_ramp_time: 3.0,
             ham_start_distance: 0.02,
+            ham_k_v: 0.0,
             ham_tolerance: [0.001, 0.5f64.to_radians()],
             k_hold: 1.0,
             dls_threshold: 0.02,

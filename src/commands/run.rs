@@ -31,6 +31,9 @@ pub fn run(root: &Path, scenario: &Path, out: Option<PathBuf>) -> Result<()> {
     );
     print!("{summary}");
     std::fs::write(sc.output.join("summary.txt"), &summary)?;
+    let front = kinematics::frames::FrontPlane::new(sc.p_front, sc.theta_front);
+    snakecross::sim::plot::all(&sc.output, &sc.geometry, &front, &result.rows)
+        .map_err(|e| anyhow::anyhow!("plotting: {e}"))?;
     println!("outputs in {}", sc.output.display());
     Ok(())
 }

@@ -3,6 +3,7 @@
 pub mod log;
 pub mod metrics;
 pub mod plant;
+pub mod plot;
 pub mod pose;
 pub mod run;
 pub mod scenario;

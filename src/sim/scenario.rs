@@ -59,6 +59,7 @@ struct RawController {
     interpolation_time: f64,
     lift_ramp_time: f64,
     ham_start_distance: f64,
+    ham_k_v: f64,
     ham_tolerance: [f64; 2],
     k_hold: f64,
     dls_threshold: f64,
@@ -282,6 +283,7 @@ impl Scenario {
         non_negative("controller.interpolation_time", c.interpolation_time)?;
         non_negative("controller.lift_ramp_time", c.lift_ramp_time)?;
         finite("controller.ham_start_distance", &[c.ham_start_distance])?;
+        non_negative("controller.ham_k_v", c.ham_k_v)?;
         positive("controller.ham_tolerance", c.ham_tolerance[0])?;
         positive("controller.ham_tolerance", c.ham_tolerance[1])?;
         non_negative("controller.k_hold", c.k_hold)?;
@@ -337,6 +339,7 @@ impl Scenario {
                 interpolation_time: c.interpolation_time,
                 lift_ramp_time: c.lift_ramp_time,
                 ham_start_distance: c.ham_start_distance,
+                ham_k_v: c.ham_k_v,
                 ham_tolerance: c.ham_tolerance,
                 k_hold: c.k_hold,
                 dls_threshold: c.dls_threshold,

@@ -1,0 +1,315 @@
+//! Plots of a run (SVG): the analogues of the paper's Figs. 11 and 12.
+
+use super::log::Row;
+use kinematics::Geometry;
+use kinematics::body::from_head;
+use kinematics::frames::FrontPlane;
+use nalgebra::{Matrix3, Vector3};
+use plotters::prelude::*;
+use std::path::Path;
+
+type Res = Result<(), Box<dyn std::error::Error>>;
+
+/// One panel: measured and target series against time, with switch times marked.
+struct Panel<'a> {
+    title: &'a str,
+    unit: &'a str,
+    measured: Vec<(f64, f64)>,
+    target: Vec<(f64, f64)>,
+}
+
+fn switch_times(rows: &[Row]) -> Vec<f64> {
+    rows.iter().filter(|r| r.switched).map(|r| r.t).collect()
+}
+
+fn draw_panels(path: &Path, caption: &str, panels: &[Panel], switches: &[f64]) -> Res {
+    let root = SVGBackend::new(path, (900, 260 * panels.len() as u32)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let (title, body) = root.split_vertically(30);
+    title.titled(caption, ("sans-serif", 20))?;
+    let areas = body.split_evenly((panels.len(), 1));
+    for (area, p) in areas.iter().zip(panels) {
+        let all = p.measured.iter().chain(&p.target);
+        let (mut t0, mut t1, mut lo, mut hi) = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
+        for &(t, v) in all {
+            t0 = t0.min(t);
+            t1 = t1.max(t);
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+        if !(t0.is_finite() && lo.is_finite()) {
+            continue;
+        }
+        let pad = ((hi - lo) * 0.1).max(1e-6);
+        let mut chart = ChartBuilder::on(area)
+            .margin(8)
+            .caption(p.title, ("sans-serif", 16))
+            .x_label_area_size(30)
+            .y_label_area_size(70)
+            .build_cartesian_2d(t0..t1.max(t0 + 1e-6), (lo - pad)..(hi + pad))?;
+        chart
+            .configure_mesh()
+            .x_desc("t [s]")
+            .y_desc(p.unit)
+            .light_line_style(WHITE.mix(0.0))
+            .draw()?;
+        for &s in switches.iter().filter(|&&s| s >= t0 && s <= t1) {
+            chart.draw_series(DashedLineSeries::new(
+                [(s, lo - pad), (s, hi + pad)],
+                4,
+                4,
+                BLACK.mix(0.35).stroke_width(1),
+            ))?;
+        }
+        chart
+            .draw_series(DashedLineSeries::new(
+                p.target.iter().copied(),
+                6,
+                4,
+                RED.stroke_width(2),
+            ))?
+            .label("target")
+            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], RED));
+        chart
+            .draw_series(LineSeries::new(
+                p.measured.iter().copied(),
+                BLUE.stroke_width(2),
+            ))?
+            .label("measured")
+            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLUE));
+        chart
+            .configure_series_labels()
+            .border_style(BLACK)
+            .background_style(WHITE.mix(0.8))
+            .draw()?;
+    }
+    root.present()?;
+    Ok(())
+}
+
+fn series(
+    rows: &[Row],
+    keep: impl Fn(&Row) -> bool,
+    value: impl Fn(&Row) -> f64,
+) -> Vec<(f64, f64)> {
+    rows.iter()
+        .filter(|r| keep(r))
+        .map(|r| (r.t, value(r)))
+        .collect()
+}
+
+/// Angles made continuous (no jumps of 2 pi), the target kept next to the measurement.
+fn unwrap(measured: &mut [(f64, f64)], target: &mut [(f64, f64)]) {
+    let two_pi = 2.0 * std::f64::consts::PI;
+    let near = |v: f64, to: f64| v - two_pi * ((v - to) / two_pi).round();
+    for i in 1..measured.len() {
+        measured[i].1 = near(measured[i].1, measured[i - 1].1);
+    }
+    for (t, m) in target.iter_mut().zip(measured.iter()) {
+        t.1 = near(t.1, m.1);
+    }
+}
+
+/// `w_h` against `w_hd` after the head adaptive motion (Figs. 11(c), 12(c)).
+pub fn head_tracking(path: &Path, rows: &[Row]) -> Res {
+    let on = |r: &Row| r.phase == "straddle" || r.phase == "on_front";
+    let panels = [
+        ("x_h: head position along the front plane's x", "m", 0usize),
+        ("y_h: head position along the front plane's y", "m", 1),
+        ("theta_h: head attitude on the front plane", "rad", 2),
+    ]
+    .map(|(title, unit, k)| Panel {
+        title,
+        unit,
+        measured: series(rows, on, |r| r.w_h[k]),
+        target: series(rows, on, |r| r.w_hd[k]),
+    });
+    let mut panels = panels;
+    let Panel {
+        measured, target, ..
+    } = &mut panels[2];
+    unwrap(measured, target);
+    draw_panels(
+        path,
+        "Head tracking w_h (blue) against target w_hd (red), switches dashed",
+        &panels,
+        &switch_times(rows),
+    )
+}
+
+/// `r_h` against `r_hd` during the head adaptive motion (Figs. 11(b), 12(b)).
+pub fn head_adaptive(path: &Path, rows: &[Row]) -> Res {
+    let on = |r: &Row| r.phase == "head_adaptive";
+    let panels = [
+        ("d_1: wheel 1 above the front plane", "m", 0usize),
+        ("a_phi_1: axle of wheel 1 to the front plane", "rad", 1),
+        ("l_phi_0: head link to the front plane", "rad", 2),
+    ]
+    .map(|(title, unit, k)| Panel {
+        title,
+        unit,
+        measured: series(rows, on, |r| r.r_h[k]),
+        target: series(rows, on, |r| r.r_hd[k]),
+    });
+    draw_panels(
+        path,
+        "Head adaptive motion r_h (blue) against target r_hd (red)",
+        &panels,
+        &[],
+    )
+}
+
+/// `r` against `r_d` while straddling (Figs. 11(d), 12(d)).
+pub fn connection(path: &Path, rows: &[Row]) -> Res {
+    let on = |r: &Row| r.phase == "straddle" && r.r_len > 0;
+    let lphi = |r: &Row| r.phase == "straddle" && r.r_len > 2;
+    let mut panels = vec![
+        Panel {
+            title: "d_nc: rear-end wheel above the rear plane",
+            unit: "m",
+            measured: series(rows, on, |r| r.r[0]),
+            target: series(rows, on, |r| r.r_d[0]),
+        },
+        Panel {
+            title: "a_phi_nc: rear-end axle to the rear plane",
+            unit: "rad",
+            measured: series(rows, on, |r| r.r[1]),
+            target: series(rows, on, |r| r.r_d[1]),
+        },
+    ];
+    panels.push(Panel {
+        title: "l_phi_nc: link behind the rear-end wheel to the rear plane",
+        unit: "rad",
+        measured: series(rows, lphi, |r| r.r[2]),
+        target: series(rows, lphi, |r| r.r_d[2]),
+    });
+    draw_panels(
+        path,
+        "Connection part r (blue) against target r_d (red), switches dashed",
+        &panels,
+        &switch_times(rows),
+    )
+}
+
+/// Snapshots of the body over the two planes (Figs. 11(a), 12(a)), in an oblique view.
+pub fn motion(
+    path: &Path,
+    g: &Geometry,
+    front: &FrontPlane<f64>,
+    rows: &[Row],
+    snapshots: usize,
+) -> Res {
+    let bodies: Vec<(f64, Vec<Vector3<f64>>)> = (0..snapshots)
+        .filter_map(|i| rows.get(i * (rows.len().saturating_sub(1)) / (snapshots - 1).max(1)))
+        .map(|r| {
+            (
+                r.t,
+                from_head(
+                    g,
+                    Vector3::from(r.head),
+                    Matrix3::from_row_slice(&r.r1),
+                    &r.psi,
+                )
+                .points,
+            )
+        })
+        .collect();
+    let pts = bodies.iter().flat_map(|(_, b)| b.iter());
+    let (mut lo, mut hi) = (
+        Vector3::repeat(f64::INFINITY),
+        Vector3::repeat(f64::NEG_INFINITY),
+    );
+    for p in pts {
+        lo = lo.inf(p);
+        hi = hi.sup(p);
+    }
+    // equal spans in x and y, so the robot's shape is not distorted in the plane
+    let span = (hi.x - lo.x).max(hi.y - lo.y) * 0.5 + 0.1;
+    let (cx, cy) = (0.5 * (lo.x + hi.x), 0.5 * (lo.y + hi.y));
+    let (x0, x1, y0, y1) = (cx - span, cx + span, cy - span, cy + span);
+    let z1 = hi.z.max(front.origin.z) + 0.1;
+    let root = SVGBackend::new(path, (1000, 700)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let mut chart = ChartBuilder::on(&root)
+        .margin(10)
+        .caption(
+            "Motion of the robot: centre line at several times over the rear and front planes",
+            ("sans-serif", 18),
+        )
+        .build_cartesian_3d(x0..x1, 0.0..z1, y0..y1)?;
+    chart.with_projection(|mut p| {
+        p.pitch = 0.45;
+        p.yaw = -0.6;
+        p.scale = 0.85;
+        p.into_matrix()
+    });
+    chart
+        .configure_axes()
+        .light_grid_style(BLACK.mix(0.08))
+        .max_light_lines(4)
+        .draw()?;
+    // terrain: rear plane up to the edge, front plane beyond it, drawn as grids
+    let surface = |x: f64, y: f64| {
+        let p = Vector3::new(x, y, 0.0);
+        if front.x_of(&p) >= 0.0 {
+            // height of the front plane above (x, y)
+            let n = front.normal();
+            front.origin.z - (n.x * (x - front.origin.x) + n.y * (y - front.origin.y)) / n.z
+        } else {
+            0.0
+        }
+    };
+    let steps = 24;
+    for i in 0..=steps {
+        let y = y0 + (y1 - y0) * i as f64 / steps as f64;
+        let line: Vec<(f64, f64, f64)> = (0..=120)
+            .map(|k| x0 + (x1 - x0) * k as f64 / 120.0)
+            .map(|x| (x, surface(x, y), y))
+            .collect();
+        chart.draw_series(LineSeries::new(line, BLACK.mix(0.15)))?;
+        let x = x0 + (x1 - x0) * i as f64 / steps as f64;
+        let line: Vec<(f64, f64, f64)> = (0..=120)
+            .map(|k| y0 + (y1 - y0) * k as f64 / 120.0)
+            .map(|y| (x, surface(x, y), y))
+            .collect();
+        chart.draw_series(LineSeries::new(line, BLACK.mix(0.15)))?;
+    }
+    let n = bodies.len().max(2) as f64;
+    for (i, (t, b)) in bodies.iter().enumerate() {
+        let colour = HSLColor(0.66 * (1.0 - i as f64 / (n - 1.0)), 0.8, 0.45);
+        chart
+            .draw_series(LineSeries::new(
+                b.iter().map(|p| (p.x, p.z, p.y)),
+                colour.stroke_width(3),
+            ))?
+            .label(format!("t = {t:.0} s"))
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(3)));
+        chart.draw_series(
+            b.iter()
+                .step_by(2)
+                .skip(1)
+                .map(|p| Circle::new((p.x, p.z, p.y), 3, colour.filled())),
+        )?;
+    }
+    chart
+        .configure_series_labels()
+        .border_style(BLACK)
+        .background_style(WHITE.mix(0.8))
+        .draw()?;
+    root.present()?;
+    Ok(())
+}
+
+/// Every plot of a run into `dir`.
+pub fn all(dir: &Path, g: &Geometry, front: &FrontPlane<f64>, rows: &[Row]) -> Res {
+    head_tracking(&dir.join("head_tracking.svg"), rows)?;
+    head_adaptive(&dir.join("head_adaptive.svg"), rows)?;
+    connection(&dir.join("connection.svg"), rows)?;
+    motion(&dir.join("motion.svg"), g, front, rows, 7)?;
+    Ok(())
+}
