@@ -292,24 +292,30 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         Ok(cmd)
     }
 
-    /// Speed limit (uniform scaling, which keeps the wheel constraints) and
-    /// joint angle limits (rates that would cross `psi_lim` within a cycle are clipped).
+    /// Speed limit and joint angle limits, both by scaling the whole command
+    /// uniformly: a slower motion along the same direction keeps every wheel
+    /// constraint, where clipping one joint would make the wheels skid. A joint
+    /// already at its limit and commanded further stops the motion (the event
+    /// is flagged); the redundancy term (37) keeps the connection joints away.
     fn apply_limits(&self, m: &Measurement<NJ>, cmd: &mut Command<NJ>) {
         let limit = self.geometry.joint_speed_limit;
-        let fastest = cmd.psi_dot.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-        if fastest > limit {
-            let s = limit / fastest;
-            cmd.psi_dot.iter_mut().for_each(|x| *x *= s);
-            cmd.status.speed_limited = true;
-        }
         let lim = self.geometry.joint_limit;
         let dt = self.params.dt;
-        for (rate, &q) in cmd.psi_dot.iter_mut().zip(&m.psi) {
-            let (lo, hi) = ((-lim - q) / dt, (lim - q) / dt);
-            if *rate > hi || *rate < lo {
-                *rate = rate.clamp(lo.min(0.0), hi.max(0.0));
+        let mut scale: f64 = 1.0;
+        for (&rate, &q) in cmd.psi_dot.iter().zip(&m.psi) {
+            if rate.abs() > limit {
+                scale = scale.min(limit / rate.abs());
+                cmd.status.speed_limited = true;
+            }
+            // room left before the limit within one cycle
+            let room = if rate > 0.0 { lim - q } else { lim + q }.max(0.0);
+            if rate.abs() * dt > room {
+                scale = scale.min(room / (rate.abs() * dt));
                 cmd.status.angle_limited = true;
             }
+        }
+        if scale < 1.0 {
+            cmd.psi_dot.iter_mut().for_each(|x| *x *= scale);
         }
     }
 
@@ -540,9 +546,8 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         self.robot.evaluate(config, &s, &mut self.bundle)?;
         let r: [f64; 3] = self.bundle.r.into();
         let mut end = [self.geometry.wheel_radius, 0.0, 0.0];
-        for i in self.bundle.dims.r_len..3 {
-            end[i] = r[i];
-        }
+        let k = self.bundle.dims.r_len;
+        end[k..].copy_from_slice(&r[k..]);
         st.r_ramp = Ramp::new(r, end, m.t, self.params.interpolation_time);
         self.phase = PhaseState::Straddle(st);
         Ok(())

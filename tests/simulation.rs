@@ -1,0 +1,174 @@
+//! The paper's experiments in the kinematic simulation, judged from the log
+//! alone (metrics recomputed from the logged plant pose with the body model).
+//!
+//! What is asserted here is what the method achieves today; the bars of issue
+//! 3 that it does not yet meet are reported by `cargo run --release -- run`
+//! and in the issue's notes, not hidden by loosened assertions.
+
+use kinematics::frames::FrontPlane;
+use snakecross::sim::log::{END_MARK, read};
+use snakecross::sim::metrics::measure;
+use snakecross::sim::run::{RunOptions, run};
+use snakecross::sim::scenario::Scenario;
+use std::path::{Path, PathBuf};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn scenario(name: &str, out: &str) -> Scenario {
+    let mut sc =
+        Scenario::from_file(&root().join(format!("scenarios/{name}.toml")), &root()).unwrap();
+    sc.output = std::env::temp_dir().join(format!("snakecross-sim-{}-{out}", std::process::id()));
+    sc
+}
+
+#[test]
+fn condition_1_crosses_onto_the_front_plane() {
+    let sc = scenario("condition1", "c1");
+    let result = run(
+        &sc,
+        RunOptions {
+            write: true,
+            progress: false,
+        },
+    )
+    .unwrap();
+    assert_eq!(result.ended, "complete");
+    // the log on disk is complete and gives the same figures as the run itself
+    let (rows, end) = read(&sc.output.join("log.csv"), sc.geometry.joints()).unwrap();
+    assert_eq!(end.as_deref(), Some(END_MARK));
+    assert_eq!(rows.len(), result.rows.len());
+    let front = FrontPlane::new(sc.p_front, sc.theta_front);
+    let m = measure(&sc.geometry, &front, &rows, 5.0);
+    assert!(m.all_finite, "non-finite values in the log");
+    assert!(
+        m.reached_front_at.is_some(),
+        "the controller never reached the front plane"
+    );
+    assert!(
+        m.all_on_front_at_end,
+        "not every wheel rests on the front plane at the end"
+    );
+    assert!(
+        m.max_joint_angle <= sc.geometry.joint_limit + 1e-9,
+        "joint beyond psi_lim: {}",
+        m.max_joint_angle
+    );
+    assert!(m.max_joint_rate <= sc.geometry.joint_speed_limit + 1e-9);
+    // once settled, every switch's rear-end wheel rests on the rear plane (1 mm, 0.5 deg)
+    let (d, a) = m.worst_settled_contact();
+    assert!(
+        d < 1e-3 && a < 0.5f64.to_radians(),
+        "contact error {d} m, {a} rad"
+    );
+    std::fs::remove_dir_all(&sc.output).ok();
+}
+
+#[test]
+fn the_log_is_recomputable_the_controller_agrees_with_the_body_model() {
+    // r logged by the controller (from generated code) equals r recomputed from
+    // the logged pose with the body model, at every straddling cycle
+    let sc = scenario("condition1", "c1b");
+    let result = run(
+        &sc,
+        RunOptions {
+            write: false,
+            progress: false,
+        },
+    )
+    .unwrap();
+    let g = &sc.geometry;
+    let mut checked = 0;
+    for row in result
+        .rows
+        .iter()
+        .filter(|r| r.phase == "straddle" && r.r_len > 0)
+    {
+        let body = kinematics::body::from_head(
+            g,
+            nalgebra::Vector3::from(row.head),
+            nalgebra::Matrix3::from_row_slice(&row.r1),
+            &row.psi,
+        );
+        // The controller measures r through w_f, assuming the front-plane part
+        // lies flat on the front plane (its wheels at r_w, its pitch joints at
+        // zero). Where that premise holds, its r is the true r.
+        let w = body.wheel(row.i_re);
+        let front = FrontPlane::new(sc.p_front, sc.theta_front);
+        let tilt = body
+            .frame(2 * row.i_fe)
+            .column(2)
+            .dot(&front.normal())
+            .clamp(-1.0, 1.0)
+            .acos();
+        let flat =
+            (front.height_of(body.wheel(row.i_fe)) - g.wheel_radius).abs() < 1e-4 && tilt < 1e-4;
+        if flat {
+            assert!(
+                (w.z - row.r[0]).abs() < 2e-4,
+                "t = {}: d {} vs {}",
+                row.t,
+                w.z,
+                row.r[0]
+            );
+            assert!(
+                (body.axle(row.i_re).z.asin() - row.r[1]).abs() < 5e-4,
+                "t = {}: a_phi",
+                row.t
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked > 20, "only {checked} cycles checked");
+}
+
+#[test]
+fn bad_scenario_files_name_the_file_the_field_and_the_reason() {
+    let good = std::fs::read_to_string(root().join("scenarios/condition1.toml")).unwrap();
+    let cases = [
+        (
+            good.replace("dt = 0.2 ", "dt = -0.2 "),
+            "controller.dt",
+            "positive",
+        ),
+        (
+            good.replace("k_v = 3.0 ", "k_vv = 3.0 "),
+            "controller.k_vv",
+            "unknown field",
+        ),
+        (
+            good.replace("n_c_max = 4 ", "n_c_max = 5 "),
+            "controller.n_c_max",
+            "max_connection_wheels",
+        ),
+        (
+            good.replace(
+                "theta_front = [-0.107, 0.0, 0.0]",
+                "theta_front = [-1.4, 0.0, 0.0]",
+            ),
+            "terrain.theta_front",
+            "vertical",
+        ),
+        (
+            good.replace(
+                "robot = \"robots/paper.toml\"",
+                "robot = \"robots/nope.toml\"",
+            ),
+            "robot",
+            "cannot read",
+        ),
+        (
+            good.replace("substeps = 10 ", ""),
+            "simulation.substeps",
+            "missing field",
+        ),
+    ];
+    for (text, field, reason) in cases {
+        let e = Scenario::from_toml(&text, "scenarios/bad.toml", &root()).unwrap_err();
+        assert_eq!(e.file, "scenarios/bad.toml");
+        assert_eq!(e.field, field, "{e}");
+        assert!(e.to_string().contains(reason), "{e}");
+    }
+    let _ = Path::new("");
+}
