@@ -14,6 +14,9 @@ use kinematics::body::{Body, from_head, from_wheel};
 use kinematics::frames::FrontPlane;
 use nalgebra::{Matrix3, Matrix6, Rotation3, SVector, Vector3, Vector6};
 
+/// Time constant with which a loaded wheel settles onto the surface [s].
+pub const SETTLE_TIME: f64 = 0.5;
+
 /// Weight of a grounded wheel's normal constraint against its axle constraint.
 pub const NORMAL_WEIGHT: f64 = 1e3;
 
@@ -109,7 +112,7 @@ impl Plant {
     /// Least-squares twist `(v, w)` of the base wheel's point and frame for the
     /// wheels in `set`: axle and normal constraints, normal ones weighted.
     fn solve_twist(
-        rows: &[(usize, Vector3<f64>, Vector3<f64>)],
+        rows: &[(usize, Vector3<f64>, Vector3<f64>, f64)],
         set: &[bool],
         rel: &[Vector3<f64>],
         body: &Body<f64>,
@@ -117,19 +120,24 @@ impl Plant {
     ) -> Vector6<f64> {
         let mut ata = Matrix6::<f64>::identity() * 1e-10;
         let mut atb = Vector6::<f64>::zeros();
-        for &(k, axle, normal) in rows {
+        for &(k, axle, normal, clearance) in rows {
             if !set[k - 1] {
                 continue;
             }
             let arm = body.wheel(k) - origin;
             // The ground is rigid and friction finite: not sinking in or lifting off
-            // (normal rows) weighs far more than not skidding (axle rows).
-            for (u, w) in [(axle, 1.0), (normal, NORMAL_WEIGHT)] {
+            // (normal rows) weighs far more than not skidding (axle rows). A loaded
+            // wheel a little off the surface settles onto it (its weight; the
+            // ground pushing back) with time constant SETTLE_TIME.
+            for (u, w, target) in [
+                (axle, 1.0, 0.0),
+                (normal, NORMAL_WEIGHT, -clearance / SETTLE_TIME),
+            ] {
                 let row = SVector::<f64, 6>::from_iterator(
                     u.iter().copied().chain(arm.cross(&u).iter().copied()),
                 );
                 ata += row * row.transpose() * (w * w);
-                atb += row * (-u.dot(&rel[k - 1]) * w * w);
+                atb += row * ((target - u.dot(&rel[k - 1])) * w * w);
             }
         }
         ata.cholesky()
@@ -161,7 +169,7 @@ impl Plant {
             for k in 1..=n {
                 let (normal, clearance) = surface_at(&g, &self.front, body.wheel(k));
                 if support[k - 1] && clearance.abs() <= self.contact_tolerance {
-                    rows.push((k, body.axle(k), normal));
+                    rows.push((k, body.axle(k), normal, clearance));
                     set[k - 1] = true;
                 }
             }
@@ -177,9 +185,11 @@ impl Plant {
             );
             report.skid = report.skid.max(
                 rows.iter()
-                    .map(|&(k, axle, normal)| {
+                    .map(|&(k, axle, normal, clearance)| {
                         let u = v + w.cross(&(body.wheel(k) - origin)) + rel[k - 1];
-                        axle.dot(&u).abs().max(normal.dot(&u).abs())
+                        axle.dot(&u)
+                            .abs()
+                            .max((normal.dot(&u) + clearance / SETTLE_TIME).abs())
                     })
                     .fold(0.0, f64::max),
             );
