@@ -520,9 +520,9 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         Ok(Command { psi_dot, status })
     }
 
-    /// Interpolation time of the head adaptive motion: `d_1` moves at most 2 cm/s.
+    /// Interpolation time of the head adaptive motion: `d_1` moves at `ham_speed`.
     fn ham_time(&self, r_h: &[f64; 3]) -> f64 {
-        (r_h[0] - self.geometry.wheel_radius).abs() / 0.02
+        (r_h[0] - self.geometry.wheel_radius).abs() / self.params.ham_speed
     }
 
     fn config(&self, st: &Straddling) -> Config {

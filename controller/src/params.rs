@@ -41,6 +41,9 @@ pub struct Params {
     pub ham_start_distance: f64,
     /// `k_v` of the head adaptive motion's redundancy term (0: minimal-norm joint motion).
     pub ham_k_v: f64,
+    /// Speed at which the target of `d_1` moves in the head adaptive motion [m/s]
+    /// (the interpolation lasts at least `interpolation_time`).
+    pub ham_speed: f64,
     pub ham_tolerance: [f64; 2],
     /// Gain holding the pitch joints of the flat parts at zero [1/s].
     pub k_hold: f64,
@@ -74,9 +77,10 @@ impl Params {
             theta_hd: std::f64::consts::PI,
             approach_phase: 0.0,
             interpolation_time: 2.0,
-            lift_ramp_time: 3.0,
+            lift_ramp_time: 0.5,
             ham_start_distance: 0.02,
-            ham_k_v: 0.0,
+            ham_k_v: 0.1,
+            ham_speed: 0.01,
             ham_tolerance: [0.001, 0.5f64.to_radians()],
             k_hold: 1.0,
             dls_threshold: 0.02,

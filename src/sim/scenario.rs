@@ -60,6 +60,7 @@ struct RawController {
     lift_ramp_time: f64,
     ham_start_distance: f64,
     ham_k_v: f64,
+    ham_speed: f64,
     ham_tolerance: [f64; 2],
     k_hold: f64,
     dls_threshold: f64,
@@ -284,6 +285,7 @@ impl Scenario {
         non_negative("controller.lift_ramp_time", c.lift_ramp_time)?;
         finite("controller.ham_start_distance", &[c.ham_start_distance])?;
         non_negative("controller.ham_k_v", c.ham_k_v)?;
+        positive("controller.ham_speed", c.ham_speed)?;
         positive("controller.ham_tolerance", c.ham_tolerance[0])?;
         positive("controller.ham_tolerance", c.ham_tolerance[1])?;
         non_negative("controller.k_hold", c.k_hold)?;
@@ -340,6 +342,7 @@ impl Scenario {
                 lift_ramp_time: c.lift_ramp_time,
                 ham_start_distance: c.ham_start_distance,
                 ham_k_v: c.ham_k_v,
+                ham_speed: c.ham_speed,
                 ham_tolerance: c.ham_tolerance,
                 k_hold: c.k_hold,
                 dls_threshold: c.dls_threshold,
