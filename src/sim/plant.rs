@@ -17,9 +17,6 @@ use nalgebra::{Matrix3, Matrix6, Rotation3, SVector, Vector3, Vector6};
 /// Time constant with which a loaded wheel settles onto the surface [s].
 pub const SETTLE_TIME: f64 = 0.5;
 
-/// Weight of a grounded wheel's normal constraint against its axle constraint.
-pub const NORMAL_WEIGHT: f64 = 1e3;
-
 /// The true state of the robot.
 #[derive(Clone, Debug)]
 pub struct Plant {
@@ -110,7 +107,7 @@ impl Plant {
     }
 
     /// Least-squares twist `(v, w)` of the base wheel's point and frame for the
-    /// wheels in `set`: axle and normal constraints, normal ones weighted.
+    /// wheels in `set`: their axle and normal constraints.
     fn solve_twist(
         rows: &[(usize, Vector3<f64>, Vector3<f64>, f64)],
         set: &[bool],
