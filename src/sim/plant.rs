@@ -122,19 +122,16 @@ impl Plant {
                 continue;
             }
             let arm = body.wheel(k) - origin;
-            // The ground is rigid and friction finite: not sinking in or lifting off
-            // (normal rows) weighs far more than not skidding (axle rows). A loaded
-            // wheel a little off the surface settles onto it (its weight; the
-            // ground pushing back) with time constant SETTLE_TIME.
-            for (u, w, target) in [
-                (axle, 1.0, 0.0),
-                (normal, NORMAL_WEIGHT, -clearance / SETTLE_TIME),
-            ] {
+            // No velocity along the axle (no skid) and none along the normal (no
+            // sinking in, no lifting off), weighted alike. A loaded wheel a little
+            // off the surface settles onto it (its weight; the ground pushing
+            // back) with time constant SETTLE_TIME.
+            for (u, target) in [(axle, 0.0), (normal, -clearance / SETTLE_TIME)] {
                 let row = SVector::<f64, 6>::from_iterator(
                     u.iter().copied().chain(arm.cross(&u).iter().copied()),
                 );
-                ata += row * row.transpose() * (w * w);
-                atb += row * ((target - u.dot(&rel[k - 1])) * w * w);
+                ata += row * row.transpose();
+                atb += row * (target - u.dot(&rel[k - 1]));
             }
         }
         ata.cholesky()
