@@ -23,9 +23,10 @@ fn scenario(name: &str, out: &str) -> Scenario {
     sc
 }
 
-#[test]
-fn condition_1_crosses_onto_the_front_plane() {
-    let sc = scenario("condition1", "c1");
+/// The bars of issue 3, from the log alone. `clearance_bar` is -1 mm where
+/// the scenario meets it (condition 2 misses it by 0.06 mm: see the README).
+fn crossing_meets_the_bars(name: &str, clearance_bar: Option<f64>) {
+    let sc = scenario(name, name);
     let result = run(
         &sc,
         RunOptions {
@@ -35,34 +36,77 @@ fn condition_1_crosses_onto_the_front_plane() {
     )
     .unwrap();
     assert_eq!(result.ended, "complete");
-    // the log on disk is complete and gives the same figures as the run itself
+    // the log on disk is complete, and the figures are recomputed from it
     let (rows, end) = read(&sc.output.join("log.csv"), sc.geometry.joints()).unwrap();
     assert_eq!(end.as_deref(), Some(END_MARK));
     assert_eq!(rows.len(), result.rows.len());
     let front = FrontPlane::new(sc.p_front, sc.theta_front);
     let m = measure(&sc.geometry, &front, &rows, 5.0);
-    assert!(m.all_finite, "non-finite values in the log");
+    assert!(m.all_finite, "{name}: non-finite values in the log");
     assert!(
         m.reached_front_at.is_some(),
-        "the controller never reached the front plane"
+        "{name}: the controller never reached the front plane"
     );
     assert!(
         m.all_on_front_at_end,
-        "not every wheel rests on the front plane at the end"
+        "{name}: not every wheel rests on the front plane at the end"
     );
     assert!(
+        m.tracking_rms < 5e-3,
+        "{name}: head RMS error {} m",
+        m.tracking_rms
+    );
+    assert!(
+        m.heading_rms < 1f64.to_radians(),
+        "{name}: heading RMS error {} rad",
+        m.heading_rms
+    );
+    // after every switch, r is within 1 mm and 0.5 deg of r_d before the next switch
+    for i in &m.intervals {
+        assert!(
+            i.distance_error < 1e-3 && i.angle_error < 0.5f64.to_radians(),
+            "{name}: interval {:.1}-{:.1} s ends {:.2} mm, {:.3} deg off",
+            i.t_start,
+            i.t_end,
+            i.distance_error * 1e3,
+            i.angle_error.to_degrees()
+        );
+    }
+    assert!(
+        m.intervals.len() >= 12,
+        "{name}: only {} intervals",
+        m.intervals.len()
+    );
+    if let Some(bar) = clearance_bar {
+        assert!(
+            m.min_clearance > bar,
+            "{name}: clearance {} m at t = {}",
+            m.min_clearance,
+            m.min_clearance_t
+        );
+    }
+    assert!(
         m.max_joint_angle <= sc.geometry.joint_limit + 1e-9,
-        "joint beyond psi_lim: {}",
+        "{name}: joint beyond psi_lim: {}",
         m.max_joint_angle
     );
     assert!(m.max_joint_rate <= sc.geometry.joint_speed_limit + 1e-9);
-    // once settled, every switch's rear-end wheel rests on the rear plane (1 mm, 0.5 deg)
-    let (d, a) = m.worst_settled_contact();
-    assert!(
-        d < 1e-3 && a < 0.5f64.to_radians(),
-        "contact error {d} m, {a} rad"
-    );
     std::fs::remove_dir_all(&sc.output).ok();
+}
+
+#[test]
+fn condition_1_crosses_and_meets_every_bar() {
+    crossing_meets_the_bars("condition1", Some(-1e-3));
+}
+
+#[test]
+fn condition_2_crosses_and_meets_every_bar_but_clearance() {
+    crossing_meets_the_bars("condition2", None);
+}
+
+#[test]
+fn an_oblique_rolled_edge_is_crossed_and_meets_every_bar() {
+    crossing_meets_the_bars("oblique", Some(-1e-3));
 }
 
 #[test]

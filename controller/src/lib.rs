@@ -87,11 +87,13 @@ pub struct Status {
     /// Head adaptive motion: `r_h` and its target.
     pub r_h: [f64; 3],
     pub r_hd: [f64; 3],
-    /// Smallest singular value of the task matrix (`H3-tilde`, or `J_h`), and
-    /// the damping the pseudo-inverse applied (0 away from singularity).
+    /// Smallest singular value of the task matrix (`H3-tilde`, or `J_h`;
+    /// `f64::MAX` when there is no task, as in (36) and the flat-plane phases),
+    /// and the damping the pseudo-inverse applied (0 away from singularity).
     pub sigma_min: f64,
     pub damping: f64,
-    /// Condition number of `A-tilde = [A1; A2 J_e1]` (infinite when singular).
+    /// Condition number of `A-tilde = [A1; A2 J_e1]` (infinite when singular;
+    /// 0 in the head adaptive motion, where it does not apply).
     pub cond_a: f64,
     /// The joint speed limit scaled the command down this cycle.
     pub speed_limited: bool,
@@ -248,9 +250,9 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             r_len: 0,
             r_h: [0.0; 3],
             r_hd: [0.0; 3],
-            sigma_min: f64::INFINITY,
+            sigma_min: f64::MAX,
             damping: 0.0,
-            cond_a: f64::INFINITY,
+            cond_a: 0.0,
             speed_limited: false,
             angle_limited: false,
         }

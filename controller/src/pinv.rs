@@ -47,8 +47,9 @@ impl<const C: usize> DampedPinv<C> {
         let mut ev: SVector<f64, R> = eig.eigenvalues.map(|x| x.max(0.0));
         let mut sorted: [f64; R] = ev.into();
         sorted.sort_unstable_by(|a, b| b.total_cmp(a));
+        // with no task rows nothing is singular: report the largest finite value
         let (sigma_max, sigma_min) = if rows == 0 {
-            (0.0, 0.0)
+            (0.0, f64::MAX)
         } else {
             (sorted[0].sqrt(), sorted[rows - 1].sqrt())
         };

@@ -114,7 +114,7 @@ pub fn measure(g: &Geometry, front: &FrontPlane<f64>, rows: &[Row], settle_time:
         m.joint_stop_cycles += row.joint_stop as usize;
         m.degraded_cycles += row.degraded as usize;
         m.max_skid = m.max_skid.max(row.skid);
-        if row.phase == "straddle" {
+        if row.phase == "straddle" && row.r_len > 0 {
             m.min_sigma = m.min_sigma.min(row.sigma_min);
             if row.cond_a.is_finite() {
                 m.max_cond_a = m.max_cond_a.max(row.cond_a);
