@@ -56,3 +56,22 @@ fn moving_only_the_front_joints_leaves_the_rest_of_the_body_where_it_is() {
     );
     assert!(after.wheel(1).z > before.wheel(1).z + 0.005);
 }
+
+#[test]
+fn a_robot_heading_plus_x_keeps_its_heading_when_still() {
+    // R_1 = Rz(pi) is half a turn from the identity: re-orthonormalising it
+    // must not flip the robot around
+    let mut plant = paper_plant(vec![0.0; 17]);
+    plant.r1[(0, 1)] += 1e-9; // rounding noise
+    let before = plant.body();
+    let report = plant.advance(&[0.0; 17], 0.2, 10, &[true; 9]);
+    let after = plant.body();
+    assert!(report.grounded.iter().all(|&g| g));
+    for k in 1..=9 {
+        assert!(
+            (after.wheel(k) - before.wheel(k)).norm() < 1e-8,
+            "wheel {k} moved"
+        );
+    }
+    assert!((plant.r1 - rot_z(std::f64::consts::PI)).norm() < 1e-8);
+}

@@ -203,9 +203,10 @@ impl Plant {
             self.head = *moved.head();
             self.r1 = *moved.frame(1);
         }
-        // keep R_1 a rotation
-        let r = Rotation3::from_matrix(&self.r1);
-        self.r1 = *r.matrix();
+        // keep R_1 a rotation (Gram-Schmidt; nalgebra's iterative `from_matrix`
+        // starts from the identity and can converge to the wrong rotation for
+        // a frame half a turn away, as a robot heading +x has)
+        self.r1 = orthonormalized(&self.r1);
         report
     }
 }
@@ -227,4 +228,12 @@ pub fn screw(v0: &Vector3<f64>, w: &Vector3<f64>, h: f64) -> (Matrix3<f64>, Vect
     let rot = *Rotation3::new(w * h).matrix();
     let shift = (Matrix3::identity() - rot) * k.cross(v0) / speed + k * k.dot(v0) * h;
     (rot, shift)
+}
+
+/// The rotation nearest `m` for a matrix that is a rotation up to rounding:
+/// Gram-Schmidt on its columns.
+pub fn orthonormalized(m: &Matrix3<f64>) -> Matrix3<f64> {
+    let x = m.column(0).normalize();
+    let y = (m.column(1) - x * x.dot(&m.column(1))).normalize();
+    Matrix3::from_columns(&[x, y, x.cross(&y)])
 }
