@@ -5,7 +5,7 @@
 mod common;
 
 use common::{Rng, bundle_entries, random_state, scaled_error};
-use generated::{N5Unequal, Paper};
+use generated::{N5Unequal, N7Unequal, Paper};
 use kinematics::{
     Bundle, FiniteDifference, ForwardAd, HeadBundle, ModelRobot, RobotKinematics, all_configs,
 };
@@ -96,6 +96,13 @@ fn second_robot_equals_num_dual_on_1000_states_per_configuration() {
 }
 
 #[test]
+fn third_robot_equals_num_dual_on_1000_states_per_configuration() {
+    let reference = ModelRobot::new(generated::n7_unequal::geometry(), ForwardAd);
+    let worst = largest_error(&N7Unequal::new(), &reference, 1000, 5);
+    println!("n7_unequal: largest scaled error against num-dual {worst:.2e}");
+}
+
+#[test]
 fn both_robots_agree_with_central_finite_differences() {
     let fd = ModelRobot::new(generated::paper::geometry(), FiniteDifference::CENTRAL);
     let worst = largest_error(&Paper::new(), &fd, 50, 3);
@@ -113,6 +120,7 @@ fn generated_geometry_matches_its_robot_file() {
         let baked = match *name {
             "paper" => generated::paper::geometry(),
             "n5_unequal" => generated::n5_unequal::geometry(),
+            "n7_unequal" => generated::n7_unequal::geometry(),
             other => panic!("test does not know robot {other}"),
         };
         assert_eq!(from_file, baked, "{name}");

@@ -105,6 +105,11 @@ fn condition_2_crosses_and_meets_every_bar_but_clearance() {
 }
 
 #[test]
+fn the_seven_wheel_robot_climbs_a_sloped_step_and_meets_every_bar() {
+    crossing_meets_the_bars("n7_step", Some(-1e-3));
+}
+
+#[test]
 fn an_oblique_rolled_edge_is_crossed_and_meets_every_bar() {
     crossing_meets_the_bars("oblique", Some(-1e-3));
 }

@@ -9,17 +9,22 @@ use kinematics::interface::RobotVisitor;
 pub mod n5_unequal;
 pub use n5_unequal::N5Unequal;
 #[rustfmt::skip]
+pub mod n7_unequal;
+pub use n7_unequal::N7Unequal;
+#[rustfmt::skip]
 pub mod paper;
 pub use paper::Paper;
 /// Every generated robot: its name and the robot file it came from.
 pub const ROBOTS: &[(&str, &str)] = &[
     ("n5_unequal", "robots/n5_unequal.toml"),
+    ("n7_unequal", "robots/n7_unequal.toml"),
     ("paper", "robots/paper.toml"),
 ];
 /// Call `visitor` with the generated robot named `name`, if there is one.
 pub fn visit<V: RobotVisitor>(name: &str, visitor: V) -> Option<V::Output> {
     match name {
         "n5_unequal" => Some(visitor.visit(&n5_unequal::N5Unequal::new())),
+        "n7_unequal" => Some(visitor.visit(&n7_unequal::N7Unequal::new())),
         "paper" => Some(visitor.visit(&paper::Paper::new())),
         _ => None,
     }
