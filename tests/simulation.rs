@@ -72,9 +72,12 @@ fn crossing_meets_the_bars(name: &str, clearance_bar: Option<f64>) {
             i.angle_error.to_degrees()
         );
     }
+    // two intervals (straddle, front-end transition) for every front-end wheel
+    // while a wheel still rests on the rear plane
+    let expected = 2 * (sc.geometry.wheels - sc.geometry.max_connection_wheels + 1);
     assert!(
-        m.intervals.len() >= 12,
-        "{name}: only {} intervals",
+        m.intervals.len() >= expected,
+        "{name}: {} intervals, expected {expected}",
         m.intervals.len()
     );
     if let Some(bar) = clearance_bar {
