@@ -1,9 +1,10 @@
 //! The paper's experiments in the kinematic simulation, judged from the log
 //! alone (metrics recomputed from the logged plant pose with the body model).
 //!
-//! What is asserted here is what the method achieves today; the bars of issue
-//! 3 that it does not yet meet are reported by `cargo run --release -- run`
-//! and in the issue's notes, not hidden by loosened assertions.
+//! The bars are issue 3's: head RMS under 5 mm and 1 degree after the head
+//! adaptive motion, r within 1 mm and 0.5 degree before every switch, body
+//! clearance above -1 mm, no joint beyond psi_lim, finite outputs. The step
+//! down does not cross yet and is not asserted (see the README).
 
 use kinematics::frames::FrontPlane;
 use snakecross::sim::log::{END_MARK, read};
@@ -23,8 +24,7 @@ fn scenario(name: &str, out: &str) -> Scenario {
     sc
 }
 
-/// The bars of issue 3, from the log alone. `clearance_bar` is -1 mm where
-/// the scenario meets it (condition 2 misses it by 0.06 mm: see the README).
+/// The bars of issue 3, from the log alone (clearance above `clearance_bar`).
 fn crossing_meets_the_bars(name: &str, clearance_bar: Option<f64>) {
     let sc = scenario(name, name);
     let result = run(
@@ -103,8 +103,8 @@ fn condition_1_crosses_and_meets_every_bar() {
 }
 
 #[test]
-fn condition_2_crosses_and_meets_every_bar_but_clearance() {
-    crossing_meets_the_bars("condition2", None);
+fn condition_2_crosses_and_meets_every_bar() {
+    crossing_meets_the_bars("condition2", Some(-1e-3));
 }
 
 #[test]

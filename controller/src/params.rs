@@ -77,7 +77,7 @@ impl Params {
             theta_hd: std::f64::consts::PI,
             approach_phase: 0.0,
             interpolation_time: 2.0,
-            lift_ramp_time: 0.5,
+            lift_ramp_time: 0.0,
             ham_start_distance: 0.02,
             ham_k_v: 0.1,
             ham_speed: 0.01,

@@ -116,8 +116,8 @@ pub fn connection_chain<T: Real>(
 }
 
 /// `V` of (37)-(39): joint-limit term over the connection joints and lifting
-/// term over the inner connection wheels (`V2 = 0` when there are none).
-pub fn evaluation_function<T: Real>(g: &Geometry, psi_c: &[T], d: &[T], p: &[T]) -> T {
+/// term over the lifted connection wheels `d` (`V2 = 0` when there are none).
+pub fn evaluation_function<T: Real>(g: &Geometry, psi_c: &[T], lifted: &[T], p: &[T]) -> T {
     let (d_d, d_r, g1, g2) = (p[0], p[1], p[2], p[3]);
     let lim2 = g.joint_limit * g.joint_limit;
     let mut v1 = T::zero();
@@ -125,14 +125,13 @@ pub fn evaluation_function<T: Real>(g: &Geometry, psi_c: &[T], d: &[T], p: &[T])
         v1 += (c::<T>(lim2) - q * q) / lim2;
     }
     v1 /= psi_c.len() as f64;
-    let inner = &d[1..d.len() - 1];
     let mut v2 = T::zero();
-    if !inner.is_empty() {
-        for &di in inner {
+    if !lifted.is_empty() {
+        for &di in lifted {
             let e = di - d_d;
             v2 += (d_r * d_r - e * e) / (d_r * d_r);
         }
-        v2 /= inner.len() as f64;
+        v2 /= lifted.len() as f64;
     }
     (g1 * v1 + g2 * v2) / (g1 + g2)
 }
@@ -204,7 +203,14 @@ impl StageFn for ConnectionPart<'_> {
         }
         out.push(plane.edge_distance(&wheels[1].p));
         out.extend(d.iter().copied());
-        out.push(evaluation_function(g, psi_c, &d, &p[TERRAIN_PARAMS..]));
+        // (38) sums over the wheels between the connection part's two ends; with
+        // no wheel left on the rear plane (36) the tail is lifted as well
+        let lifted = if self.grounded {
+            &d[1..d.len() - 1]
+        } else {
+            &d[1..]
+        };
+        out.push(evaluation_function(g, psi_c, lifted, &p[TERRAIN_PARAMS..]));
         out
     }
 }
@@ -267,7 +273,12 @@ impl StageFn for HeadPart<'_> {
         ];
         let d: Vec<T> = wheels.iter().map(|w| w.p.z).collect();
         out.extend(d.iter().copied());
-        out.push(evaluation_function(g, x, &d, &p[3 + TERRAIN_PARAMS..]));
+        out.push(evaluation_function(
+            g,
+            x,
+            &d[1..d.len() - 1],
+            &p[3 + TERRAIN_PARAMS..],
+        ));
         out
     }
 }
