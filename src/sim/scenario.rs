@@ -275,7 +275,7 @@ impl Scenario {
                 ),
             ));
         }
-        positive("controller.eps_d", c.eps_d)?;
+        finite("controller.eps_d", &[c.eps_d])?;
         positive("controller.eps_psi", c.eps_psi)?;
         positive("controller.v_p", c.v_p)?;
         non_negative("controller.amplitude", c.amplitude)?;
