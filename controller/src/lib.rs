@@ -162,6 +162,7 @@ enum PhaseState {
 }
 
 /// The controller for robot `R` (`N` wheels, `NJ` joints, `m_c <= MC`).
+#[derive(Clone)]
 pub struct Controller<R, const N: usize, const NJ: usize, const MC: usize> {
     robot: R,
     geometry: Geometry,

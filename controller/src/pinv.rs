@@ -9,7 +9,7 @@
 //! here, whatever the number of joints), whose eigenvalues are the squared
 //! singular values; everything is fixed-size and allocation-free.
 
-use nalgebra::{SMatrix, SVector, SymmetricEigen};
+use nalgebra::{Cholesky, Const, SMatrix, SVector};
 
 /// Rows of a task matrix: at most `r` (3), `c_psi_1` and `D`.
 pub const R: usize = 5;
@@ -17,8 +17,8 @@ pub const R: usize = 5;
 /// The factorisation of one task matrix `H` (R × C, `rows` active rows).
 pub struct DampedPinv<const C: usize> {
     h: SMatrix<f64, R, C>,
-    /// `(H H^T + lambda^2 I)^-1`, on the active rows.
-    inner: SMatrix<f64, R, R>,
+    /// Cholesky factor of `H H^T + lambda^2 I` (identity on the inactive rows).
+    factor: Cholesky<f64, Const<R>>,
     /// Smallest and largest singular value over the active rows.
     pub sigma_min: f64,
     pub sigma_max: f64,
@@ -38,14 +38,14 @@ impl<const C: usize> DampedPinv<C> {
         threshold: f64,
         max_damping: f64,
     ) -> Result<Self, NotFinite> {
-        let gram = h * h.transpose();
+        let mut gram = h * h.transpose();
         if !gram.iter().all(|x| x.is_finite()) {
             return Err(NotFinite);
         }
-        let eig = SymmetricEigen::try_new(gram, 1e-14, 200).ok_or(NotFinite)?;
-        // The zero rows give exactly zero eigenvalues; the active ones are the `rows` largest.
-        let mut ev: SVector<f64, R> = eig.eigenvalues.map(|x| x.max(0.0));
-        let mut sorted: [f64; R] = ev.into();
+        // Singular values from the eigenvalues alone (no eigenvectors needed):
+        // the zero rows give exactly zero eigenvalues, the active ones are the
+        // `rows` largest.
+        let mut sorted: [f64; R] = gram.symmetric_eigenvalues().map(|x| x.max(0.0)).into();
         sorted.sort_unstable_by(|a, b| b.total_cmp(a));
         // with no task rows nothing is singular: report the largest finite value
         let (sigma_max, sigma_min) = if rows == 0 {
@@ -58,25 +58,23 @@ impl<const C: usize> DampedPinv<C> {
         } else {
             0.0
         };
-        let tiny = 1e-300;
-        for x in ev.iter_mut() {
-            let d = *x + damping;
-            *x = if d > tiny { 1.0 / d } else { 0.0 };
+        for i in 0..R {
+            gram[(i, i)] += if i < rows { damping } else { 1.0 };
         }
-        let q = eig.eigenvectors;
-        let inner = q * SMatrix::from_diagonal(&ev) * q.transpose();
+        // positive definite: damped below the threshold, well conditioned above it
+        let factor = gram.cholesky().ok_or(NotFinite)?;
         Ok(DampedPinv {
             h,
-            inner,
+            factor,
             sigma_min,
             sigma_max,
             damping,
         })
     }
 
-    /// `H^+ y`.
+    /// `H^+ y` (`y` is zero on the inactive rows).
     pub fn solve(&self, y: &SVector<f64, R>) -> SVector<f64, C> {
-        self.h.transpose() * (self.inner * y)
+        self.h.transpose() * self.factor.solve(y)
     }
 
     /// `(I - H^+ H) l`: the part of `l` the task does not see.
@@ -86,18 +84,32 @@ impl<const C: usize> DampedPinv<C> {
 }
 
 /// Condition number from a Gram matrix `M^T M` (3 × 3): `sqrt(lambda_max / lambda_min)`,
-/// infinite when `M` is rank-deficient.
+/// infinite when `M` is rank-deficient. Eigenvalues in closed form (Smith's
+/// trigonometric method for symmetric 3 × 3 matrices).
 pub fn condition_from_gram(g: &nalgebra::Matrix3<f64>) -> f64 {
-    match SymmetricEigen::try_new(*g, 1e-14, 200) {
-        Some(e) => {
-            let max = e.eigenvalues.max().max(0.0);
-            let min = e.eigenvalues.min().max(0.0);
-            if min > 0.0 {
-                (max / min).sqrt()
-            } else {
-                f64::INFINITY
-            }
-        }
-        None => f64::INFINITY,
+    let (min, max) = symmetric3_eigen_range(g);
+    let (min, max) = (min.max(0.0), max.max(0.0));
+    if min > 0.0 {
+        (max / min).sqrt()
+    } else {
+        f64::INFINITY
     }
+}
+
+/// Smallest and largest eigenvalue of a symmetric 3 × 3 matrix.
+fn symmetric3_eigen_range(a: &nalgebra::Matrix3<f64>) -> (f64, f64) {
+    let p1 = a[(0, 1)].powi(2) + a[(0, 2)].powi(2) + a[(1, 2)].powi(2);
+    let q = a.trace() / 3.0;
+    if p1 <= f64::EPSILON * (a.norm_squared() + f64::MIN_POSITIVE) {
+        let d = [a[(0, 0)], a[(1, 1)], a[(2, 2)]];
+        return (d[0].min(d[1]).min(d[2]), d[0].max(d[1]).max(d[2]));
+    }
+    let p2 = (a[(0, 0)] - q).powi(2) + (a[(1, 1)] - q).powi(2) + (a[(2, 2)] - q).powi(2) + 2.0 * p1;
+    let p = (p2 / 6.0).sqrt();
+    let b = (a - nalgebra::Matrix3::identity() * q) / p;
+    let r = (b.determinant() / 2.0).clamp(-1.0, 1.0);
+    let phi = r.acos() / 3.0;
+    let max = q + 2.0 * p * phi.cos();
+    let min = q + 2.0 * p * (phi + 2.0 * std::f64::consts::PI / 3.0).cos();
+    (min, max)
 }

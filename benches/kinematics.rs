@@ -1,0 +1,185 @@
+//! Generated kinematics against run-time num-dual and finite differences over
+//! the same generic model, and one full control step on each.
+//!
+//! States come from the simulation of condition 1 (so they are states the
+//! robot is really in), cycled between iterations and passed through
+//! `black_box`. Run: `cargo bench --bench kinematics`.
+
+use controller::{Controller, Measurement, Terrain};
+use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
+use generated::Paper;
+use kinematics::{Bundle, Config, FiniteDifference, ForwardAd, ModelRobot, RobotKinematics, State};
+use snakecross::sim::log::Row;
+use snakecross::sim::run::{RunOptions, run};
+use snakecross::sim::scenario::Scenario;
+use std::hint::black_box;
+use std::path::PathBuf;
+
+const N: usize = 9;
+const NJ: usize = 17;
+const MC: usize = 7;
+
+fn condition1() -> (Scenario, Vec<Row>) {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let sc = Scenario::from_file(&root.join("scenarios/condition1.toml"), &root).unwrap();
+    let rows = run(&sc, RunOptions::default()).unwrap().rows;
+    (sc, rows)
+}
+
+fn state_of(sc: &Scenario, row: &Row) -> State<NJ> {
+    State {
+        w_h: row.w_h,
+        psi: row.psi.as_slice().try_into().unwrap(),
+        p_front: sc.p_front,
+        theta_front: sc.theta_front,
+        redundancy: sc.params.redundancy,
+        w_r: [0.0; 3],
+    }
+}
+
+fn measurement(row: &Row) -> Measurement<NJ> {
+    Measurement {
+        t: row.t,
+        head_position: row.head,
+        head_axis: [row.r1[0], row.r1[3], row.r1[6]],
+        psi: row.psi.as_slice().try_into().unwrap(),
+    }
+}
+
+fn bundle_benches(c: &mut Criterion, sc: &Scenario, rows: &[Row]) {
+    let g = generated::paper::geometry();
+    let generated = Paper::new();
+    let ad = ModelRobot::new(g.clone(), ForwardAd);
+    let forward = ModelRobot::new(g.clone(), FiniteDifference::FORWARD);
+    let central = ModelRobot::new(g, FiniteDifference::CENTRAL);
+    for n_c in [3usize, 4] {
+        // every straddling state of the run, in its own i_fe (the rear end kept off the tail)
+        let states: Vec<(Config, State<NJ>)> = rows
+            .iter()
+            .filter(|r| r.phase == "straddle" && r.i_re <= N)
+            .map(|r| {
+                (
+                    Config::Straddle {
+                        i_fe: r.i_fe.min(N - n_c),
+                        n_c,
+                    },
+                    state_of(sc, r),
+                )
+            })
+            .collect();
+        assert!(states.len() > 10, "n_c = {n_c}: {} states", states.len());
+        let mut group = c.benchmark_group(format!("bundle n_c={n_c}"));
+        let mut bench = |name: &str, robot: &dyn Fn(Config, &State<NJ>, &mut Bundle<N, MC>)| {
+            let mut out = Bundle::<N, MC>::zeros();
+            let mut k = 0;
+            group.bench_function(name, |b| {
+                b.iter(|| {
+                    let (config, s) = &states[k % states.len()];
+                    k += 1;
+                    robot(*config, black_box(s), &mut out);
+                    black_box(&out);
+                })
+            });
+        };
+        bench("generated", &|c, s, o| generated.evaluate(c, s, o).unwrap());
+        bench("num-dual", &|c, s, o| {
+            RobotKinematics::<N, NJ, MC>::evaluate(&ad, c, s, o).unwrap()
+        });
+        bench("forward FD", &|c, s, o| {
+            RobotKinematics::<N, NJ, MC>::evaluate(&forward, c, s, o).unwrap()
+        });
+        bench("central FD", &|c, s, o| {
+            RobotKinematics::<N, NJ, MC>::evaluate(&central, c, s, o).unwrap()
+        });
+        group.finish();
+    }
+}
+
+fn control_step<R: RobotKinematics<N, NJ, MC> + Clone>(
+    c: &mut Criterion,
+    name: &str,
+    robot: R,
+    sc: &Scenario,
+    rows: &[Row],
+) {
+    // replay the run up to the middle of the crossing, then time the cycles after it
+    let terrain = Terrain {
+        p_front: sc.p_front,
+        theta_front: sc.theta_front,
+    };
+    let mut ctl = Controller::<R, N, NJ, MC>::new(robot, sc.params, terrain);
+    let start = rows
+        .iter()
+        .position(|r| r.phase == "straddle" && r.i_fe == 3)
+        .unwrap();
+    for r in &rows[..start] {
+        ctl.step(&measurement(r)).unwrap();
+    }
+    let next: Vec<Measurement<NJ>> = rows[start..start + 40].iter().map(measurement).collect();
+    let mut k = 0;
+    let mut same = ctl.clone();
+    c.bench_function(&format!("control step in place/{name}"), |b| {
+        b.iter(|| {
+            k += 1;
+            black_box(same.step(black_box(&next[k % 8])).unwrap())
+        })
+    });
+    c.bench_function(&format!("control step/{name}"), |b| {
+        b.iter_batched(
+            || {
+                k += 1;
+                (ctl.clone(), next[k % next.len()])
+            },
+            |(mut ctl, m)| black_box(ctl.step(black_box(&m)).unwrap()),
+            BatchSize::SmallInput,
+        )
+    });
+}
+
+fn benches(c: &mut Criterion) {
+    let (sc, rows) = condition1();
+    bundle_benches(c, &sc, &rows);
+    let g = generated::paper::geometry();
+    control_step(c, "generated", Paper::new(), &sc, &rows);
+    control_step(
+        c,
+        "num-dual",
+        ModelRobot::new(g.clone(), ForwardAd),
+        &sc,
+        &rows,
+    );
+    control_step(
+        c,
+        "central FD",
+        ModelRobot::new(g, FiniteDifference::CENTRAL),
+        &sc,
+        &rows,
+    );
+}
+
+criterion_group!(kinematics_benches, benches);
+
+/// The controller's numerical pieces, to see where a control step goes.
+fn pieces(c: &mut Criterion) {
+    use controller::pinv::{DampedPinv, condition_from_gram};
+    use nalgebra::{Matrix3, SMatrix};
+    let h = SMatrix::<f64, 5, MC>::from_fn(|i, j| {
+        ((i * 7 + j * 3) as f64 * 0.37).sin() * if i < 5 { 1.0 } else { 0.0 }
+    });
+    c.bench_function("pieces/damped pinv 5x7", |b| {
+        b.iter(|| {
+            black_box(
+                DampedPinv::<MC>::new(black_box(h), 5, 0.02, 0.05)
+                    .unwrap()
+                    .sigma_min,
+            )
+        })
+    });
+    let g = Matrix3::new(2.0, 0.3, 0.1, 0.3, 1.5, 0.2, 0.1, 0.2, 1.0);
+    c.bench_function("pieces/cond 3x3", |b| {
+        b.iter(|| black_box(condition_from_gram(black_box(&g))))
+    });
+}
+
+criterion_group!(piece_benches, pieces);
+criterion_main!(kinematics_benches, piece_benches);
