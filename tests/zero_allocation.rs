@@ -1,0 +1,69 @@
+//! A control step allocates nothing on the heap: a counting global allocator
+//! watches thousands of steps of a whole crossing of condition 1.
+
+use controller::{Controller, Measurement, Terrain};
+use generated::Paper;
+use snakecross::sim::run::{RunOptions, run};
+use snakecross::sim::scenario::Scenario;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+struct Counting;
+
+static COUNTING: AtomicBool = AtomicBool::new(false);
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if COUNTING.load(Ordering::Relaxed) {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        }
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        if COUNTING.load(Ordering::Relaxed) {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        }
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn a_whole_crossing_of_control_steps_allocates_nothing() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let sc = Scenario::from_file(&root.join("scenarios/condition1.toml"), &root).unwrap();
+    // the measurements of a whole run (every phase and switch), recorded first
+    let rows = run(&sc, RunOptions::default()).unwrap().rows;
+    let measurements: Vec<Measurement<17>> = rows
+        .iter()
+        .map(|r| Measurement {
+            t: r.t,
+            head_position: r.head,
+            head_axis: [r.r1[0], r.r1[3], r.r1[6]],
+            psi: r.psi.as_slice().try_into().unwrap(),
+        })
+        .collect();
+    let terrain = Terrain { p_front: sc.p_front, theta_front: sc.theta_front };
+    let mut ctl = Controller::<_, 9, 17, 7>::new(Paper::new(), sc.params, terrain);
+    let mut phases = std::collections::BTreeSet::new();
+    let mut commands = Vec::with_capacity(measurements.len());
+    COUNTING.store(true, Ordering::SeqCst);
+    for m in &measurements {
+        commands.push(ctl.step(m));
+    }
+    COUNTING.store(false, Ordering::SeqCst);
+    let allocations = ALLOCATIONS.load(Ordering::SeqCst);
+    for c in &commands {
+        phases.insert(c.as_ref().unwrap().status.phase.name());
+    }
+    assert_eq!(allocations, 0, "{allocations} heap allocations in {} control steps", measurements.len());
+    assert!(measurements.len() >= 900);
+    assert_eq!(phases.len(), 4, "not every phase was exercised: {phases:?}");
+}
