@@ -8,7 +8,9 @@
 use controller::{Controller, Measurement, Terrain};
 use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use generated::Paper;
-use kinematics::{Bundle, Config, FiniteDifference, ForwardAd, ModelRobot, RobotKinematics, State};
+use kinematics::{
+    Bundle, Config, FiniteDifference, ForwardAd, HeadBundle, ModelRobot, RobotKinematics, State,
+};
 use snakecross::sim::log::Row;
 use snakecross::sim::run::{RunOptions, run};
 use snakecross::sim::scenario::Scenario;
@@ -95,6 +97,37 @@ fn bundle_benches(c: &mut Criterion, sc: &Scenario, rows: &[Row]) {
     }
 }
 
+fn head_benches(c: &mut Criterion, sc: &Scenario, rows: &[Row]) {
+    let g = generated::paper::geometry();
+    let generated = Paper::new();
+    let ad = ModelRobot::new(g.clone(), ForwardAd);
+    let forward = ModelRobot::new(g.clone(), FiniteDifference::FORWARD);
+    let central = ModelRobot::new(g, FiniteDifference::CENTRAL);
+    let states: Vec<State<NJ>> = rows
+        .iter()
+        .filter(|r| r.phase == "head_adaptive")
+        .map(|r| state_of(sc, r))
+        .collect();
+    assert!(states.len() > 10);
+    let mut group = c.benchmark_group("head adaptive");
+    let mut bench = |name: &str, robot: &dyn RobotKinematics<N, NJ, MC>| {
+        let mut out = HeadBundle::<N, NJ>::default();
+        let mut k = 0;
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                k += 1;
+                robot.evaluate_head(black_box(&states[k % states.len()]), &mut out);
+                black_box(&out);
+            })
+        });
+    };
+    bench("generated", &generated);
+    bench("num-dual", &ad);
+    bench("forward FD", &forward);
+    bench("central FD", &central);
+    group.finish();
+}
+
 fn control_step<R: RobotKinematics<N, NJ, MC> + Clone>(
     c: &mut Criterion,
     name: &str,
@@ -139,6 +172,7 @@ fn control_step<R: RobotKinematics<N, NJ, MC> + Clone>(
 fn benches(c: &mut Criterion) {
     let (sc, rows) = condition1();
     bundle_benches(c, &sc, &rows);
+    head_benches(c, &sc, &rows);
     let g = generated::paper::geometry();
     control_step(c, "generated", Paper::new(), &sc, &rows);
     control_step(

@@ -37,6 +37,14 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Time a robot's generated kinematics against run-time num-dual and finite differences.
+    Bench {
+        /// Robot file (its kinematics must have been generated)
+        robot: PathBuf,
+        /// Number of random states to time and compare over
+        #[arg(long, default_value_t = 200)]
+        states: usize,
+    },
     /// Print every quantity of one configuration as JSON, from the generated code.
     Eval {
         /// Robot file (its kinematics must have been generated)
@@ -70,6 +78,7 @@ fn run(cli: Cli) -> Result<()> {
             println!("{}", serde_json::to_string_pretty(&v)?);
             Ok(())
         }
+        Some(Command::Bench { robot, states }) => commands::bench::run(&robot, states),
         Some(Command::Run { scenario, out }) => {
             commands::run::run(&workspace_root(), &scenario, out)
         }

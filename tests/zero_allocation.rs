@@ -50,7 +50,10 @@ fn a_whole_crossing_of_control_steps_allocates_nothing() {
             psi: r.psi.as_slice().try_into().unwrap(),
         })
         .collect();
-    let terrain = Terrain { p_front: sc.p_front, theta_front: sc.theta_front };
+    let terrain = Terrain {
+        p_front: sc.p_front,
+        theta_front: sc.theta_front,
+    };
     let mut ctl = Controller::<_, 9, 17, 7>::new(Paper::new(), sc.params, terrain);
     let mut phases = std::collections::BTreeSet::new();
     let mut commands = Vec::with_capacity(measurements.len());
@@ -63,7 +66,12 @@ fn a_whole_crossing_of_control_steps_allocates_nothing() {
     for c in &commands {
         phases.insert(c.as_ref().unwrap().status.phase.name());
     }
-    assert_eq!(allocations, 0, "{allocations} heap allocations in {} control steps", measurements.len());
+    assert_eq!(
+        allocations,
+        0,
+        "{allocations} heap allocations in {} control steps",
+        measurements.len()
+    );
     assert!(measurements.len() >= 900);
     assert_eq!(phases.len(), 4, "not every phase was exercised: {phases:?}");
 }

@@ -1,0 +1,202 @@
+//! `bench ROBOT.toml`: time a robot's kinematics the way a user's control loop
+//! would call them, generated against run-time num-dual and finite
+//! differences, with the accuracy of each (like Pinocchio's timings tool).
+//!
+//! Wall-clock loops (median of repeats) for a quick look at one's own robot;
+//! the figures in BENCHMARKS.md come from the criterion benchmarks.
+
+use anyhow::{Result, anyhow};
+use kinematics::interface::RobotVisitor;
+use kinematics::{
+    Bundle, Config, FiniteDifference, ForwardAd, Geometry, ModelRobot, Redundancy, RobotKinematics,
+    State, all_configs,
+};
+use std::hint::black_box;
+use std::time::Instant;
+
+/// A deterministic spread of states: joints within ±0.8 rad, a tilted front plane.
+fn states<const NJ: usize>(count: usize) -> Vec<State<NJ>> {
+    let mut seed = 0x5eed_u64;
+    let mut u = move |lo: f64, hi: f64| {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        lo + (hi - lo) * ((seed >> 11) as f64 / (1u64 << 53) as f64)
+    };
+    (0..count)
+        .map(|_| State {
+            w_h: [u(-0.5, 0.5), u(-0.5, 0.5), u(2.6, 3.6)],
+            psi: std::array::from_fn(|_| u(-0.8, 0.8)),
+            p_front: [u(0.4, 0.8), u(-0.2, 0.2), u(0.0, 0.15)],
+            theta_front: [u(-0.15, 0.15), u(-0.15, 0.15), u(-0.3, 0.3)],
+            redundancy: Redundancy {
+                d_d: 0.25,
+                d_r: 0.25,
+                g1: 0.7,
+                g2: 0.3,
+            },
+            w_r: [u(-0.5, 0.5), u(-0.5, 0.5), u(2.6, 3.6)],
+        })
+        .collect()
+}
+
+/// Median time per call [ns] of `f` over `states`, 5 repeats.
+fn time<S>(states: &[S], mut f: impl FnMut(&S)) -> f64 {
+    let reps = (200_000 / states.len().max(1)).clamp(1, 200);
+    let mut runs: Vec<f64> = (0..5)
+        .map(|_| {
+            let start = Instant::now();
+            for _ in 0..reps {
+                for s in states {
+                    f(black_box(s));
+                }
+            }
+            start.elapsed().as_secs_f64() * 1e9 / (reps * states.len()) as f64
+        })
+        .collect();
+    runs.sort_by(f64::total_cmp);
+    runs[2]
+}
+
+fn entries<const N: usize, const MC: usize>(b: &Bundle<N, MC>) -> impl Iterator<Item = f64> + '_ {
+    b.r.iter()
+        .chain(b.h1.iter())
+        .chain(b.h2.iter())
+        .chain(b.g1.iter())
+        .chain(b.g2.iter())
+        .chain(b.je1.iter())
+        .chain(b.je2.iter())
+        .chain(b.je3.iter())
+        .chain(b.a1.iter())
+        .chain(b.b1.iter())
+        .chain(b.a2.iter())
+        .chain(b.b2.iter())
+        .chain(b.eta.iter())
+        .copied()
+}
+
+struct Timings {
+    states: usize,
+    geometry: Geometry,
+}
+
+impl RobotVisitor for Timings {
+    type Output = ();
+    fn visit<const N: usize, const NJ: usize, const MC: usize, R: RobotKinematics<N, NJ, MC>>(
+        self,
+        robot: &R,
+    ) {
+        let g = robot.geometry().clone();
+        if g != self.geometry {
+            println!(
+                "the generated code for `{}` is from a different geometry than this file; regenerate it first",
+                g.name
+            );
+            return;
+        }
+        let ss = states::<NJ>(self.states);
+        let methods: [(&str, Box<dyn RobotKinematics<N, NJ, MC>>); 3] = [
+            ("num-dual", Box::new(ModelRobot::new(g.clone(), ForwardAd))),
+            (
+                "forward FD",
+                Box::new(ModelRobot::new(g.clone(), FiniteDifference::FORWARD)),
+            ),
+            (
+                "central FD",
+                Box::new(ModelRobot::new(g.clone(), FiniteDifference::CENTRAL)),
+            ),
+        ];
+        println!(
+            "| configuration | generated [ns] | num-dual [ns] | forward FD [ns] | central FD [ns] | num-dual / gen | central FD / gen | err num-dual | err fwd FD | err central FD |"
+        );
+        println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
+        let mut shown = std::collections::BTreeSet::new();
+        for config in all_configs(&g) {
+            // one row per kind of configuration: each n_c, free tail, flat
+            let kind = match config {
+                Config::Straddle { n_c, i_fe } if config.is_tail(g.wheels) => {
+                    format!("tail n_c={n_c} (i_fe={i_fe})")
+                }
+                Config::Straddle { n_c, i_fe } => format!("straddle n_c={n_c} (i_fe={i_fe})"),
+                Config::FreeTail { .. } => "free tail".to_string(),
+                Config::Flat => "flat".to_string(),
+            };
+            let key = kind.split(" (").next().unwrap_or_default().to_string();
+            if !shown.insert(key) {
+                continue;
+            }
+            let mut out = Bundle::<N, MC>::zeros();
+            let t_gen = time(&ss, |s| {
+                robot.evaluate(config, s, &mut out).ok();
+                black_box(&out);
+            });
+            let mut row = vec![format!("{t_gen:.0}")];
+            let mut ratios = Vec::new();
+            let mut errors = Vec::new();
+            for (_, m) in &methods {
+                let t = time(&ss, |s| {
+                    m.evaluate(config, s, &mut out).ok();
+                    black_box(&out);
+                });
+                row.push(format!("{t:.0}"));
+                ratios.push(t / t_gen);
+                // accuracy against the generated result, over the same states
+                let (mut want, mut got) = (Bundle::<N, MC>::zeros(), Bundle::<N, MC>::zeros());
+                let mut worst: f64 = 0.0;
+                for s in &ss {
+                    robot.evaluate(config, s, &mut want).ok();
+                    m.evaluate(config, s, &mut got).ok();
+                    for (a, b) in entries(&got).zip(entries(&want)) {
+                        worst = worst.max((a - b).abs() / b.abs().max(1.0));
+                    }
+                }
+                errors.push(format!("{worst:.1e}"));
+            }
+            println!(
+                "| {kind} | {} | {:.1}x | {:.1}x | {} |",
+                row.join(" | "),
+                ratios[0],
+                ratios[2],
+                errors.join(" | ")
+            );
+        }
+    }
+}
+
+pub fn run(robot: &std::path::Path, states: usize) -> Result<()> {
+    let g = Geometry::from_file(robot)?;
+    let started = Instant::now();
+    let module = codegen::generate_robot(&g, &robot.display().to_string())?;
+    let seconds = started.elapsed().as_secs_f64();
+    let ops = module
+        .functions
+        .iter()
+        .fold(codegen::OpCounts::default(), |mut a, f| {
+            a += f.counts;
+            a
+        });
+    println!(
+        "{}: generation {seconds:.2} s, {} functions, {} lines; operations {} traced, {} simplified, {} live",
+        robot.display(),
+        module.functions.len(),
+        module.code.lines().count(),
+        ops.traced,
+        ops.simplified,
+        ops.live
+    );
+    generated::visit(
+        &g.name.clone(),
+        Timings {
+            states,
+            geometry: g.clone(),
+        },
+    )
+    .ok_or_else(|| {
+        anyhow!(
+            "{}: no generated code for robot `{}` to time; generate it with `{}` and rebuild",
+            robot.display(),
+            g.name,
+            codegen::robot::regenerate_command(&robot.display().to_string())
+        )
+    })
+}
