@@ -6,7 +6,7 @@
 //! `black_box`. Run: `cargo bench --bench kinematics`.
 
 use controller::{Controller, Measurement, Terrain};
-use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
+use criterion::{Criterion, criterion_group, criterion_main};
 use generated::Paper;
 use kinematics::{
     Bundle, Config, FiniteDifference, ForwardAd, HeadBundle, ModelRobot, RobotKinematics, State,
@@ -128,7 +128,7 @@ fn head_benches(c: &mut Criterion, sc: &Scenario, rows: &[Row]) {
     group.finish();
 }
 
-fn control_step<R: RobotKinematics<N, NJ, MC> + Clone>(
+fn control_step<R: RobotKinematics<N, NJ, MC>>(
     c: &mut Criterion,
     name: &str,
     robot: R,
@@ -141,31 +141,24 @@ fn control_step<R: RobotKinematics<N, NJ, MC> + Clone>(
         theta_front: sc.theta_front,
     };
     let mut ctl = Controller::<R, N, NJ, MC>::new(robot, sc.params, terrain);
+    // two seconds into the straddle interval with i_fe = 3, well away from a switch
     let start = rows
         .iter()
         .position(|r| r.phase == "straddle" && r.i_fe == 3)
-        .unwrap();
+        .unwrap()
+        + 10;
     for r in &rows[..start] {
         ctl.step(&measurement(r)).unwrap();
     }
-    let next: Vec<Measurement<NJ>> = rows[start..start + 40].iter().map(measurement).collect();
+    let next: Vec<Measurement<NJ>> = rows[start..start + 8].iter().map(measurement).collect();
+    // The controller moves on through the same eight cycles again and again:
+    // every call runs the full straddle law (no switch happens in them).
     let mut k = 0;
-    let mut same = ctl.clone();
-    c.bench_function(&format!("control step in place/{name}"), |b| {
+    c.bench_function(&format!("control step/{name}"), |b| {
         b.iter(|| {
             k += 1;
-            black_box(same.step(black_box(&next[k % 8])).unwrap())
+            black_box(ctl.step(black_box(&next[k % 8])).unwrap())
         })
-    });
-    c.bench_function(&format!("control step/{name}"), |b| {
-        b.iter_batched(
-            || {
-                k += 1;
-                (ctl.clone(), next[k % next.len()])
-            },
-            |(mut ctl, m)| black_box(ctl.step(black_box(&m)).unwrap()),
-            BatchSize::SmallInput,
-        )
     });
 }
 
