@@ -44,6 +44,9 @@ enum Command {
         /// Number of random states to time and compare over
         #[arg(long, default_value_t = 200)]
         states: usize,
+        /// Also time one control step on this scenario's run (its robot must be ROBOT)
+        #[arg(long)]
+        scenario: Option<PathBuf>,
     },
     /// Print every quantity of one configuration as JSON, from the generated code.
     Eval {
@@ -78,7 +81,11 @@ fn run(cli: Cli) -> Result<()> {
             println!("{}", serde_json::to_string_pretty(&v)?);
             Ok(())
         }
-        Some(Command::Bench { robot, states }) => commands::bench::run(&robot, states),
+        Some(Command::Bench {
+            robot,
+            states,
+            scenario,
+        }) => commands::bench::run(&workspace_root(), &robot, states, scenario.as_deref()),
         Some(Command::Run { scenario, out }) => {
             commands::run::run(&workspace_root(), &scenario, out)
         }

@@ -78,21 +78,83 @@ fn entries<const N: usize, const MC: usize>(b: &Bundle<N, MC>) -> impl Iterator<
 struct Timings {
     states: usize,
     geometry: Geometry,
+    scenario: Option<snakecross::sim::scenario::Scenario>,
+}
+
+/// Median time of one control step [ns]: the scenario is simulated, the
+/// controller replayed into the middle of its first straddle interval, and
+/// steps timed on the next cycles (no switch among them).
+fn control_step_time<
+    const N: usize,
+    const NJ: usize,
+    const MC: usize,
+    R: RobotKinematics<N, NJ, MC>,
+>(
+    robot: &R,
+    sc: &snakecross::sim::scenario::Scenario,
+) -> Result<f64> {
+    use controller::{Controller, Measurement, Terrain};
+    let rows = snakecross::sim::run::run(sc, Default::default())?.rows;
+    let first = rows
+        .iter()
+        .position(|r| r.phase == "straddle")
+        .ok_or_else(|| anyhow!("{}: the run never reaches the straddle phase", sc.file))?;
+    let start = first + 10;
+    let stop = (start + 8).min(rows.len());
+    let m = |r: &snakecross::sim::log::Row| Measurement::<NJ> {
+        t: r.t,
+        head_position: r.head,
+        head_axis: [r.r1[0], r.r1[3], r.r1[6]],
+        psi: r.psi.as_slice().try_into().expect("joint count"),
+    };
+    let terrain = Terrain {
+        p_front: sc.p_front,
+        theta_front: sc.theta_front,
+    };
+    let mut ctl = Controller::<_, N, NJ, MC>::new(Borrowed(robot), sc.params, terrain);
+    for r in &rows[..start] {
+        ctl.step(&m(r))?;
+    }
+    let next: Vec<Measurement<NJ>> = rows[start..stop].iter().map(m).collect();
+    Ok(time(&next, |x| {
+        black_box(ctl.step(x).ok());
+    }))
+}
+
+/// A borrowed robot, for a controller that owns its kinematics.
+struct Borrowed<'a, R>(&'a R);
+
+impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>
+    RobotKinematics<N, NJ, MC> for Borrowed<'_, R>
+{
+    fn geometry(&self) -> &Geometry {
+        self.0.geometry()
+    }
+    fn evaluate(
+        &self,
+        c: Config,
+        s: &State<NJ>,
+        out: &mut Bundle<N, MC>,
+    ) -> Result<(), kinematics::UnsupportedConfig> {
+        self.0.evaluate(c, s, out)
+    }
+    fn evaluate_head(&self, s: &State<NJ>, out: &mut kinematics::HeadBundle<N, NJ>) {
+        self.0.evaluate_head(s, out)
+    }
 }
 
 impl RobotVisitor for Timings {
-    type Output = ();
+    type Output = Result<()>;
     fn visit<const N: usize, const NJ: usize, const MC: usize, R: RobotKinematics<N, NJ, MC>>(
         self,
         robot: &R,
-    ) {
+    ) -> Result<()> {
         let g = robot.geometry().clone();
         if g != self.geometry {
-            println!(
+            return Err(anyhow!(
                 "the generated code for `{}` is from a different geometry than this file; regenerate it first",
                 g.name
-            );
-            return;
+            ));
         }
         let ss = states::<NJ>(self.states);
         let methods: [(&str, Box<dyn RobotKinematics<N, NJ, MC>>); 3] = [
@@ -160,10 +222,47 @@ impl RobotVisitor for Timings {
                 errors.join(" | ")
             );
         }
+        // the head adaptive motion
+        let mut head = kinematics::HeadBundle::<N, NJ>::default();
+        let t_gen = time(&ss, |s| {
+            robot.evaluate_head(s, &mut head);
+            black_box(&head);
+        });
+        let others: Vec<f64> = methods
+            .iter()
+            .map(|(_, m)| {
+                time(&ss, |s| {
+                    m.evaluate_head(s, &mut head);
+                    black_box(&head);
+                })
+            })
+            .collect();
+        println!(
+            "| head adaptive n_h={} | {t_gen:.0} | {:.0} | {:.0} | {:.0} | {:.1}x | {:.1}x | | | |",
+            g.head_adaptive_wheels,
+            others[0],
+            others[1],
+            others[2],
+            others[0] / t_gen,
+            others[2] / t_gen
+        );
+        if let Some(sc) = &self.scenario {
+            let t = control_step_time(robot, sc)?;
+            println!("\ncontrol step ({}): {:.2} us (median)", sc.file, t / 1e3);
+        }
+        Ok(())
     }
 }
 
-pub fn run(robot: &std::path::Path, states: usize) -> Result<()> {
+pub fn run(
+    root: &std::path::Path,
+    robot: &std::path::Path,
+    states: usize,
+    scenario: Option<&std::path::Path>,
+) -> Result<()> {
+    let scenario = scenario
+        .map(|p| snakecross::sim::scenario::Scenario::from_file(p, root))
+        .transpose()?;
     let g = Geometry::from_file(robot)?;
     let started = Instant::now();
     let module = codegen::generate_robot(&g, &robot.display().to_string())?;
@@ -189,6 +288,7 @@ pub fn run(robot: &std::path::Path, states: usize) -> Result<()> {
         Timings {
             states,
             geometry: g.clone(),
+            scenario,
         },
     )
     .ok_or_else(|| {
@@ -198,5 +298,5 @@ pub fn run(robot: &std::path::Path, states: usize) -> Result<()> {
             g.name,
             codegen::robot::regenerate_command(&robot.display().to_string())
         )
-    })
+    })?
 }
