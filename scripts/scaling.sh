@@ -32,7 +32,8 @@ TOML
     rm -f generated/src/*.rs
     printf 'use kinematics::interface::RobotVisitor;\npub const ROBOTS: &[(&str, &str)] = &[];\npub fn visit<V: RobotVisitor>(_name: &str, _visitor: V) -> Option<V::Output> { None }\n' > generated/src/lib.rs
     cargo build --release -q --bin snakecross 2>/dev/null
-    gen=$("$CARGO_TARGET_DIR/release/snakecross" generate "$robot" | head -1)
+    gen=$("$CARGO_TARGET_DIR/release/snakecross" generate "$robot")
+    gen=${gen%%$'\n'*}
     functions=$(echo "$gen" | sed -E 's/.*: ([0-9]+) functions.*/\1/')
     lines=$(echo "$gen" | sed -E 's/.*functions, ([0-9]+) lines.*/\1/')
     seconds=$(echo "$gen" | sed -E 's/.*generated in ([0-9.]+) s.*/\1/')
