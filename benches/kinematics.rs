@@ -140,7 +140,7 @@ fn control_step<R: RobotKinematics<N, NJ, MC>>(
         p_front: sc.p_front,
         theta_front: sc.theta_front,
     };
-    let mut ctl = Controller::<R, N, NJ, MC>::new(robot, sc.params, terrain);
+    let mut ctl = Controller::<R, N, NJ, MC>::new(robot, sc.params, terrain).unwrap();
     // two seconds into the straddle interval with i_fe = 3, well away from a switch
     let start = rows
         .iter()

@@ -54,7 +54,7 @@ fn a_whole_crossing_of_control_steps_allocates_nothing() {
         p_front: sc.p_front,
         theta_front: sc.theta_front,
     };
-    let mut ctl = Controller::<_, 9, 17, 7>::new(Paper::new(), sc.params, terrain);
+    let mut ctl = Controller::<_, 9, 17, 7>::new(Paper::new(), sc.params, terrain).unwrap();
     let mut phases = std::collections::BTreeSet::new();
     let mut commands = Vec::with_capacity(measurements.len());
     COUNTING.store(true, Ordering::SeqCst);

@@ -115,6 +115,38 @@ pub struct Command<const NJ: usize> {
     pub status: Status,
 }
 
+/// Why a controller cannot be built.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SetupError {
+    #[error("terrain `{0}` is not finite")]
+    TerrainNotFinite(&'static str),
+    #[error(
+        "the front plane is too steep to cross: its normal is {tilt_deg:.1} degrees from vertical (at most {max_deg:.0})"
+    )]
+    TooSteep { tilt_deg: f64, max_deg: f64 },
+    #[error("parameter `{name}` {reason}")]
+    Parameter { name: &'static str, reason: String },
+    #[error(
+        "the robot's kinematics are for n = {wheels}, n_c_max = {max_connection_wheels}, not the controller's sizes N = {n}, NJ = {nj}, MC = {mc}"
+    )]
+    Sizes {
+        wheels: usize,
+        max_connection_wheels: usize,
+        n: usize,
+        nj: usize,
+        mc: usize,
+    },
+}
+
+/// Largest tilt of the front plane the controller accepts [deg].
+pub const MAX_FRONT_TILT_DEG: f64 = 45.0;
+
+/// How far a measured joint may be beyond `psi_lim` before the measurement is refused [rad].
+pub const JOINT_TOLERANCE: f64 = 0.05;
+
+/// How far the head may be from the plane it should rest on before the measurement is refused [m].
+pub const HEAD_PLANE_TOLERANCE: f64 = 0.05;
+
 /// Why a cycle produced no command.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
 pub enum ControlError {
@@ -122,6 +154,20 @@ pub enum ControlError {
     NotFinite(&'static str),
     #[error("the head axis is not a unit vector (norm {0})")]
     HeadAxis(f64),
+    #[error("joint {joint} measures {angle:.3} rad, beyond the joint limit {limit:.3} rad")]
+    JointBeyondLimit {
+        joint: usize,
+        angle: f64,
+        limit: f64,
+    },
+    #[error(
+        "the head is {distance:.3} m from the {plane} plane it should rest on (tolerance {tolerance} m)"
+    )]
+    HeadOffPlane {
+        plane: &'static str,
+        distance: f64,
+        tolerance: f64,
+    },
     #[error(transparent)]
     Unsupported(#[from] UnsupportedConfig),
     #[error("numerical failure in {0}")]
@@ -182,9 +228,33 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
     Controller<R, N, NJ, MC>
 {
     /// A controller starting in the approach phase on the rear plane.
-    pub fn new(robot: R, params: Params, terrain: Terrain) -> Self {
+    pub fn new(robot: R, params: Params, terrain: Terrain) -> Result<Self, SetupError> {
         let geometry = robot.geometry().clone();
-        Controller {
+        if !kinematics::interface::sizes_match::<N, NJ, MC>(&geometry) {
+            return Err(SetupError::Sizes {
+                wheels: geometry.wheels,
+                max_connection_wheels: geometry.max_connection_wheels,
+                n: N,
+                nj: NJ,
+                mc: MC,
+            });
+        }
+        if !terrain.p_front.iter().all(|x| x.is_finite()) {
+            return Err(SetupError::TerrainNotFinite("p_front"));
+        }
+        if !terrain.theta_front.iter().all(|x| x.is_finite()) {
+            return Err(SetupError::TerrainNotFinite("theta_front"));
+        }
+        let front = FrontPlane::new(terrain.p_front, terrain.theta_front);
+        let tilt_deg = front.normal().z.clamp(-1.0, 1.0).acos().to_degrees();
+        if tilt_deg > MAX_FRONT_TILT_DEG {
+            return Err(SetupError::TooSteep {
+                tilt_deg,
+                max_deg: MAX_FRONT_TILT_DEG,
+            });
+        }
+        params.check()?;
+        Ok(Controller {
             robot,
             geometry,
             params,
@@ -198,7 +268,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             },
             bundle: Bundle::zeros(),
             head: HeadBundle::default(),
-        }
+        })
     }
 
     pub fn params(&self) -> &Params {
@@ -259,6 +329,38 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         }
     }
 
+    /// Refuse measurements a robot in this phase cannot produce.
+    fn check_ranges(&self, m: &Measurement<NJ>) -> Result<(), ControlError> {
+        let lim = self.geometry.joint_limit;
+        if let Some((j, &q)) = m
+            .psi
+            .iter()
+            .enumerate()
+            .find(|(_, q)| q.abs() > lim + JOINT_TOLERANCE)
+        {
+            return Err(ControlError::JointBeyondLimit {
+                joint: j + 1,
+                angle: q,
+                limit: lim,
+            });
+        }
+        let (plane, p) = match self.phase {
+            PhaseState::Approach { .. } => ("rear", &self.rear),
+            PhaseState::Straddle(_) | PhaseState::OnFront { .. } => ("front", &self.front),
+            PhaseState::HeadAdaptive { .. } => return Ok(()),
+        };
+        let distance =
+            (p.height_of(&Vector3::from(m.head_position)) - self.geometry.wheel_radius).abs();
+        if distance > HEAD_PLANE_TOLERANCE {
+            return Err(ControlError::HeadOffPlane {
+                plane,
+                distance,
+                tolerance: HEAD_PLANE_TOLERANCE,
+            });
+        }
+        Ok(())
+    }
+
     fn check(m: &Measurement<NJ>) -> Result<(), ControlError> {
         if !m.t.is_finite() {
             return Err(ControlError::NotFinite("t"));
@@ -282,6 +384,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
     /// One control cycle.
     pub fn step(&mut self, m: &Measurement<NJ>) -> Result<Command<NJ>, ControlError> {
         Self::check(m)?;
+        self.check_ranges(m)?;
         let mut cmd = match self.phase {
             PhaseState::Approach { .. } => self.approach(m)?,
             PhaseState::HeadAdaptive { .. } => self.head_adaptive(m)?,

@@ -88,3 +88,66 @@ impl Params {
         }
     }
 }
+
+impl Params {
+    /// Refuse parameters the controller cannot run with.
+    pub fn check(&self) -> Result<(), crate::SetupError> {
+        let bad = |name: &'static str, reason: &str| {
+            Err(crate::SetupError::Parameter {
+                name,
+                reason: reason.to_string(),
+            })
+        };
+        let positive = [
+            ("dt", self.dt),
+            ("k_p", self.k_p[0].min(self.k_p[1]).min(self.k_p[2])),
+            ("k_c", self.k_c[0].min(self.k_c[1]).min(self.k_c[2])),
+            ("period", self.period),
+            ("eps_psi", self.eps_psi),
+            ("ham_speed", self.ham_speed),
+            ("dls_threshold", self.dls_threshold),
+            ("d_r", self.redundancy.d_r),
+            ("g1 + g2", self.redundancy.g1 + self.redundancy.g2),
+        ];
+        for (name, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return bad(name, "must be finite and positive");
+            }
+        }
+        let non_negative = [
+            ("k_v", self.k_v),
+            ("ham_k_v", self.ham_k_v),
+            ("k_hold", self.k_hold),
+            ("interpolation_time", self.interpolation_time),
+            ("lift_ramp_time", self.lift_ramp_time),
+            ("dls_max_damping", self.dls_max_damping),
+            ("v_p", self.v_p),
+            ("amplitude", self.amplitude),
+            ("g1", self.redundancy.g1),
+            ("g2", self.redundancy.g2),
+        ];
+        for (name, v) in non_negative {
+            if !(v.is_finite() && v >= 0.0) {
+                return bad(name, "must be finite and not negative");
+            }
+        }
+        for (name, v) in [
+            ("eps_d", self.eps_d),
+            ("theta_hd", self.theta_hd),
+            ("approach_phase", self.approach_phase),
+            ("ham_start_distance", self.ham_start_distance),
+            ("d_d", self.redundancy.d_d),
+        ] {
+            if !v.is_finite() {
+                return bad(name, "must be finite");
+            }
+        }
+        if !(self.ham_tolerance.iter().all(|t| t.is_finite() && *t > 0.0)) {
+            return bad("ham_tolerance", "must be finite and positive");
+        }
+        if self.n_c_min < 2 || self.n_c_min > self.n_c_max {
+            return bad("n_c_min", "must be from 2 to n_c_max");
+        }
+        Ok(())
+    }
+}

@@ -111,7 +111,7 @@ fn control_step_time<
         p_front: sc.p_front,
         theta_front: sc.theta_front,
     };
-    let mut ctl = Controller::<_, N, NJ, MC>::new(Borrowed(robot), sc.params, terrain);
+    let mut ctl = Controller::<_, N, NJ, MC>::new(Borrowed(robot), sc.params, terrain)?;
     for r in &rows[..start] {
         ctl.step(&m(r))?;
     }

@@ -66,7 +66,7 @@ impl RobotVisitor for Runner<'_> {
             p_front: sc.p_front,
             theta_front: sc.theta_front,
         };
-        let mut ctl = Controller::<_, N, NJ, MC>::new(RobotRef(robot), sc.params, terrain);
+        let mut ctl = Controller::<_, N, NJ, MC>::new(RobotRef(robot), sc.params, terrain)?;
         let mut writer = if self.options.write {
             std::fs::create_dir_all(&sc.output)
                 .with_context(|| format!("creating {}", sc.output.display()))?;
