@@ -14,6 +14,11 @@ pub fn run(root: &Path, scenario: &Path, out: Option<PathBuf>) -> Result<()> {
         "scenario {} ({}), robot {}, {} s simulated",
         sc.name, sc.file, sc.geometry.name, sc.duration
     );
+    // Ctrl-C stops the run at the end of a cycle; the log is closed with `# end: interrupted`
+    ctrlc::set_handler(|| {
+        snakecross::sim::run::STOP.store(true, std::sync::atomic::Ordering::Relaxed)
+    })
+    .map_err(|e| anyhow::anyhow!("installing the Ctrl-C handler: {e}"))?;
     let started = std::time::Instant::now();
     let result = simulate(
         &sc,
@@ -30,7 +35,7 @@ pub fn run(root: &Path, scenario: &Path, out: Option<PathBuf>) -> Result<()> {
         started.elapsed().as_secs_f64()
     );
     print!("{summary}");
-    std::fs::write(sc.output.join("summary.txt"), &summary)?;
+    snakecross::sim::log::write_atomic(&sc.output.join("summary.txt"), summary.as_bytes())?;
     let front = kinematics::frames::FrontPlane::new(sc.p_front, sc.theta_front);
     snakecross::sim::plot::all(&sc.output, &sc.geometry, &front, &result.rows)
         .map_err(|e| anyhow::anyhow!("plotting: {e}"))?;

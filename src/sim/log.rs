@@ -246,3 +246,11 @@ pub fn read(path: &Path, joints: usize) -> std::io::Result<(Vec<Row>, Option<Str
     }
     Ok((rows, end))
 }
+
+/// Write a whole file under a temporary name and rename it into place, so a
+/// reader never sees a half-written file.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let tmp = path.with_extension("partial");
+    std::fs::write(&tmp, bytes)?;
+    std::fs::rename(&tmp, path)
+}

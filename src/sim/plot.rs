@@ -305,11 +305,18 @@ pub fn motion(
     Ok(())
 }
 
-/// Every plot of a run into `dir`.
+/// Every plot of a run into `dir`, each drawn under a temporary name and
+/// renamed when complete.
 pub fn all(dir: &Path, g: &Geometry, front: &FrontPlane<f64>, rows: &[Row]) -> Res {
-    head_tracking(&dir.join("head_tracking.svg"), rows)?;
-    head_adaptive(&dir.join("head_adaptive.svg"), rows)?;
-    connection(&dir.join("connection.svg"), rows)?;
-    motion(&dir.join("motion.svg"), g, front, rows, 7)?;
+    let atomic = |name: &str, draw: &dyn Fn(&Path) -> Res| -> Res {
+        let tmp = dir.join(format!("{name}.partial"));
+        draw(&tmp)?;
+        std::fs::rename(&tmp, dir.join(name))?;
+        Ok(())
+    };
+    atomic("head_tracking.svg", &|p| head_tracking(p, rows))?;
+    atomic("head_adaptive.svg", &|p| head_adaptive(p, rows))?;
+    atomic("connection.svg", &|p| connection(p, rows))?;
+    atomic("motion.svg", &|p| motion(p, g, front, rows, 7))?;
     Ok(())
 }

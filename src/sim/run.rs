@@ -76,7 +76,7 @@ impl RobotVisitor for Runner<'_> {
         };
         let dt = sc.params.dt;
         let cycles = (sc.duration / dt).round() as usize;
-        let mut rows = Vec::with_capacity(cycles);
+        let mut rows = Vec::with_capacity(cycles.min(100_000));
         let mut ended = "complete".to_string();
         let mut last_phase = String::new();
         for cycle in 0..cycles {
