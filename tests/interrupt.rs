@@ -2,7 +2,7 @@
 //! line; a run killed outright leaves only the `.partial` file, never a
 //! `log.csv` that looks complete.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::Duration;
 
@@ -19,7 +19,7 @@ fn long_scenario(tag: &str) -> (PathBuf, PathBuf) {
     (file, dir.join("out"))
 }
 
-fn start(file: &PathBuf, out: &PathBuf) -> std::process::Child {
+fn start(file: &Path, out: &Path) -> std::process::Child {
     Command::new(env!("CARGO_BIN_EXE_snakecross"))
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .args([
@@ -34,7 +34,7 @@ fn start(file: &PathBuf, out: &PathBuf) -> std::process::Child {
         .unwrap()
 }
 
-fn wait_for_log(out: &PathBuf) {
+fn wait_for_log(out: &Path) {
     for _ in 0..200 {
         if out.join("log.csv.partial").exists() {
             std::thread::sleep(Duration::from_millis(200));
