@@ -48,6 +48,8 @@ enum Command {
         #[arg(long)]
         scenario: Option<PathBuf>,
     },
+    /// Run both paper conditions under each injected fault; print the fault table.
+    Faults,
     /// Print every quantity of one configuration as JSON, from the generated code.
     Eval {
         /// Robot file (its kinematics must have been generated)
@@ -86,6 +88,7 @@ fn run(cli: Cli) -> Result<()> {
             states,
             scenario,
         }) => commands::bench::run(&workspace_root(), &robot, states, scenario.as_deref()),
+        Some(Command::Faults) => commands::faults::run_table(&workspace_root()),
         Some(Command::Run { scenario, out }) => {
             commands::run::run(&workspace_root(), &scenario, out)
         }

@@ -224,3 +224,44 @@ fn bad_scenario_files_name_the_file_the_field_and_the_reason() {
     }
     let _ = Path::new("");
 }
+
+#[test]
+fn a_slipping_wheel_is_injected_and_the_crossing_survives_it() {
+    let mut sc = scenario("condition1", "slip");
+    sc.faults.slip_wheel = 6;
+    sc.faults.slip_start = 50.0;
+    sc.faults.slip_duration = 5.0;
+    sc.faults.slip_speed = 0.005;
+    let slipped = run(
+        &sc,
+        RunOptions {
+            write: false,
+            progress: false,
+        },
+    )
+    .unwrap();
+    let clean = run(
+        &scenario("condition1", "clean"),
+        RunOptions {
+            write: false,
+            progress: false,
+        },
+    )
+    .unwrap();
+    // the fault really acts: the logged skid grows during the slip window
+    let skid = |r: &snakecross::sim::run::RunResult| {
+        r.rows
+            .iter()
+            .filter(|x| x.t >= 50.0 && x.t < 55.0)
+            .map(|x| x.skid)
+            .fold(0.0, f64::max)
+    };
+    assert!(
+        skid(&slipped) > 0.004 && skid(&clean) < 0.002,
+        "{} vs {}",
+        skid(&slipped),
+        skid(&clean)
+    );
+    assert!(slipped.metrics.reached_front_at.is_some() && slipped.metrics.all_on_front_at_end);
+    assert!(slipped.metrics.all_finite);
+}

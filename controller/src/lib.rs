@@ -199,6 +199,8 @@ enum PhaseState {
         w_r: [f64; 3],
         ramp: Ramp<3>,
         started: bool,
+        /// Since when `r_h` has been within the end tolerance (NaN: not now).
+        close_since: f64,
     },
     Straddle(Straddling),
     OnFront {
@@ -514,6 +516,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
                 w_r,
                 ramp: Ramp::new([0.0; 3], [0.0; 3], m.t, 0.0),
                 started: false,
+                close_since: f64::NAN,
             };
             let mut cmd = self.head_adaptive(m)?;
             cmd.status.switched = true;
@@ -545,6 +548,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             w_r,
             mut ramp,
             started,
+            mut close_since,
         } = self.phase
         else {
             unreachable!()
@@ -569,13 +573,25 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
                 w_r,
                 ramp,
                 started: true,
+                close_since,
             };
         }
         let (r_hd, r_hd_dot) = ramp.at(m.t);
         let close = (r_h[0] - r_final[0]).abs() <= self.params.ham_tolerance[0]
             && r_h[1].abs() <= self.params.ham_tolerance[1]
             && r_h[2].abs() <= self.params.ham_tolerance[1];
-        if started && ramp.done(m.t) && close {
+        // The motion ends once r_h has stayed within the tolerance for
+        // `ham_settle_time` after the interpolation (a single noisy sample
+        // inside it is not enough).
+        if !(started && ramp.done(m.t) && close) {
+            close_since = f64::NAN;
+        } else if close_since.is_nan() {
+            close_since = m.t;
+        }
+        if let PhaseState::HeadAdaptive { close_since: c, .. } = &mut self.phase {
+            *c = close_since;
+        }
+        if !close_since.is_nan() && m.t - close_since >= self.params.ham_settle_time {
             let w_h = Self::head_pose(&self.front, m);
             let straddle = Straddling {
                 i_fe: 1,

@@ -45,6 +45,8 @@ pub struct Params {
     /// (the interpolation lasts at least `interpolation_time`).
     pub ham_speed: f64,
     pub ham_tolerance: [f64; 2],
+    /// ... for at least this long [s].
+    pub ham_settle_time: f64,
     /// Gain holding the pitch joints of the flat parts at zero [1/s].
     pub k_hold: f64,
     /// Damped least squares: damping starts when the smallest singular value
@@ -82,6 +84,7 @@ impl Params {
             ham_k_v: 0.1,
             ham_speed: 0.01,
             ham_tolerance: [0.001, 0.5f64.to_radians()],
+            ham_settle_time: 0.0,
             k_hold: 1.0,
             dls_threshold: 0.02,
             dls_max_damping: 0.05,

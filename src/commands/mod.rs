@@ -1,3 +1,4 @@
 pub mod bench;
+pub mod faults;
 pub mod generate;
 pub mod run;

@@ -17,6 +17,17 @@ use nalgebra::{Matrix3, Matrix6, Rotation3, SVector, Vector3, Vector6};
 /// Time constant with which a loaded wheel settles onto the surface [s].
 pub const SETTLE_TIME: f64 = 0.5;
 
+/// A grounded wheel's constraints: no velocity along `axle` (but `slip`, a
+/// fault), none along `normal` (but settling by `clearance`).
+#[derive(Clone, Copy, Debug)]
+struct Contact {
+    wheel: usize,
+    axle: Vector3<f64>,
+    normal: Vector3<f64>,
+    clearance: f64,
+    slip: f64,
+}
+
 /// The true state of the robot.
 #[derive(Clone, Debug)]
 pub struct Plant {
@@ -109,7 +120,7 @@ impl Plant {
     /// Least-squares twist `(v, w)` of the base wheel's point and frame for the
     /// wheels in `set`: their axle and normal constraints.
     fn solve_twist(
-        rows: &[(usize, Vector3<f64>, Vector3<f64>, f64)],
+        rows: &[Contact],
         set: &[bool],
         rel: &[Vector3<f64>],
         body: &Body<f64>,
@@ -117,7 +128,14 @@ impl Plant {
     ) -> Vector6<f64> {
         let mut ata = Matrix6::<f64>::identity() * 1e-10;
         let mut atb = Vector6::<f64>::zeros();
-        for &(k, axle, normal, clearance) in rows {
+        for &Contact {
+            wheel: k,
+            axle,
+            normal,
+            clearance,
+            slip,
+        } in rows
+        {
             if !set[k - 1] {
                 continue;
             }
@@ -126,7 +144,7 @@ impl Plant {
             // sinking in, no lifting off), weighted alike. A loaded wheel a little
             // off the surface settles onto it (its weight; the ground pushing
             // back) with time constant SETTLE_TIME.
-            for (u, target) in [(axle, 0.0), (normal, -clearance / SETTLE_TIME)] {
+            for (u, target) in [(axle, slip), (normal, -clearance / SETTLE_TIME)] {
                 let row = SVector::<f64, 6>::from_iterator(
                     u.iter().copied().chain(arm.cross(&u).iter().copied()),
                 );
@@ -152,6 +170,19 @@ impl Plant {
         substeps: usize,
         support: &[bool],
     ) -> StepReport {
+        self.advance_with_slip(psi_dot, dt, substeps, support, None)
+    }
+
+    /// [`Plant::advance`] with wheel `slip.0` (1-based) moving along its axle
+    /// at `slip.1` m/s (a fault: its no-skid constraint violated).
+    pub fn advance_with_slip(
+        &mut self,
+        psi_dot: &[f64],
+        dt: f64,
+        substeps: usize,
+        support: &[bool],
+        slip: Option<(usize, f64)>,
+    ) -> StepReport {
         let g = self.geometry.clone();
         let n = g.wheels;
         let h = dt / substeps as f64;
@@ -163,12 +194,19 @@ impl Plant {
             for k in 1..=n {
                 let (normal, clearance) = surface_at(&g, &self.front, body.wheel(k));
                 if support[k - 1] && clearance.abs() <= self.contact_tolerance {
-                    rows.push((k, body.axle(k), normal, clearance));
+                    let lateral = slip.filter(|s| s.0 == k).map_or(0.0, |s| s.1);
+                    rows.push(Contact {
+                        wheel: k,
+                        axle: body.axle(k),
+                        normal,
+                        clearance,
+                        slip: lateral,
+                    });
                     set[k - 1] = true;
                 }
             }
             // the base: the middle grounded wheel (or wheel 1 when none is)
-            let grounded: Vec<usize> = rows.iter().map(|r| r.0).collect();
+            let grounded: Vec<usize> = rows.iter().map(|r| r.wheel).collect();
             let base = grounded.get(grounded.len() / 2).copied().unwrap_or(1);
             let rel = self.relative_wheel_velocities(&body, psi_dot, base);
             let origin = *body.wheel(base);
@@ -179,12 +217,20 @@ impl Plant {
             );
             report.skid = report.skid.max(
                 rows.iter()
-                    .map(|&(k, axle, normal, clearance)| {
-                        let u = v + w.cross(&(body.wheel(k) - origin)) + rel[k - 1];
-                        axle.dot(&u)
-                            .abs()
-                            .max((normal.dot(&u) + clearance / SETTLE_TIME).abs())
-                    })
+                    .map(
+                        |&Contact {
+                             wheel: k,
+                             axle,
+                             normal,
+                             clearance,
+                             slip,
+                         }| {
+                            let u = v + w.cross(&(body.wheel(k) - origin)) + rel[k - 1];
+                            (axle.dot(&u) - slip)
+                                .abs()
+                                .max((normal.dot(&u) + clearance / SETTLE_TIME).abs())
+                        },
+                    )
                     .fold(0.0, f64::max),
             );
             report.grounded = set;

@@ -62,10 +62,15 @@ impl RobotVisitor for Runner<'_> {
             psi: sc.psi.clone(),
             contact_tolerance: sc.contact_tolerance,
         };
+        // the controller's terrain estimate (off by the fault, if any); the plant keeps the truth
+        let f = &sc.faults;
         let terrain = Terrain {
-            p_front: sc.p_front,
-            theta_front: sc.theta_front,
+            p_front: std::array::from_fn(|i| sc.p_front[i] + f.p_front_error[i]),
+            theta_front: std::array::from_fn(|i| sc.theta_front[i] + f.theta_front_error[i]),
         };
+        let mut noise = super::faults::Noise::new(f.seed);
+        let mut history: std::collections::VecDeque<Measurement<NJ>> =
+            std::collections::VecDeque::new();
         let mut ctl = Controller::<_, N, NJ, MC>::new(RobotRef(robot), sc.params, terrain)?;
         let mut writer = if self.options.write {
             std::fs::create_dir_all(&sc.output)
@@ -93,7 +98,26 @@ impl RobotVisitor for Runner<'_> {
                 head_axis: plant.r1.column(0).into_owned().into(),
                 psi,
             };
-            let cmd = match ctl.step(&meas) {
+            // what the controller sees: delayed and noisy
+            history.push_back(meas);
+            while history.len() > f.delay_cycles + 1 {
+                history.pop_front();
+            }
+            let mut seen = history[0];
+            seen.t = t;
+            if !f.none() {
+                for x in seen.head_position.iter_mut() {
+                    *x += f.head_position_noise * noise.gaussian();
+                }
+                let e = Vector3::from(seen.head_axis)
+                    + Vector3::new(noise.gaussian(), noise.gaussian(), noise.gaussian())
+                        * f.head_angle_noise;
+                seen.head_axis = e.normalize().into();
+                for q in seen.psi.iter_mut() {
+                    *q += f.joint_noise * noise.gaussian();
+                }
+            }
+            let cmd = match ctl.step(&seen) {
                 Ok(c) => c,
                 Err(e) => {
                     ended = format!("controller error at t = {t:.1} s: {e}");
@@ -103,7 +127,11 @@ impl RobotVisitor for Runner<'_> {
             let body = plant.body();
             let (clearance, link) = min_clearance(g, &front, &body, 20);
             let support = resting_wheels(&cmd.status, N);
-            let report = plant.advance(&cmd.psi_dot, dt, sc.substeps, &support);
+            let slip = f
+                .slip(f.slip_wheel, t)
+                .filter(|_| f.slip_wheel > 0)
+                .map(|v| (f.slip_wheel, v));
+            let report = plant.advance_with_slip(&cmd.psi_dot, dt, sc.substeps, &support, slip);
             let st = cmd.status;
             let mut r1 = [0.0; 9];
             for (k, x) in r1.iter_mut().enumerate() {

@@ -17,6 +17,8 @@ struct RawScenario {
     initial: RawInitial,
     controller: RawController,
     simulation: RawSimulation,
+    #[serde(default)]
+    faults: super::faults::Faults,
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -62,6 +64,8 @@ struct RawController {
     ham_k_v: f64,
     ham_speed: f64,
     ham_tolerance: [f64; 2],
+    #[serde(default)]
+    ham_settle_time: f64,
     k_hold: f64,
     dls_threshold: f64,
     dls_max_damping: f64,
@@ -91,6 +95,8 @@ pub struct Scenario {
     pub params: Params,
     pub substeps: usize,
     pub contact_tolerance: f64,
+    /// Injected faults (none by default).
+    pub faults: super::faults::Faults,
 }
 
 /// The `section.key` of the TOML line holding byte `at`.
@@ -344,12 +350,14 @@ impl Scenario {
                 ham_k_v: c.ham_k_v,
                 ham_speed: c.ham_speed,
                 ham_tolerance: c.ham_tolerance,
+                ham_settle_time: c.ham_settle_time,
                 k_hold: c.k_hold,
                 dls_threshold: c.dls_threshold,
                 dls_max_damping: c.dls_max_damping,
             },
             substeps: raw.simulation.substeps,
             contact_tolerance: raw.simulation.contact_tolerance,
+            faults: raw.faults.clone(),
         })
     }
 }

@@ -1,0 +1,89 @@
+//! Faults the simulation can inject (a scenario's optional `[faults]` table):
+//! measurement noise, a one-cycle measurement delay, a wrong terrain estimate,
+//! and a wheel that slips for a while.
+
+use serde::Deserialize;
+
+/// The `[faults]` table; every field optional, absent means no fault.
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Faults {
+    /// Standard deviation of the noise on the measured head position [m].
+    #[serde(default)]
+    pub head_position_noise: f64,
+    /// Standard deviation of the noise on the measured head attitude [rad].
+    #[serde(default)]
+    pub head_angle_noise: f64,
+    /// Standard deviation of the noise on every joint encoder [rad].
+    #[serde(default)]
+    pub joint_noise: f64,
+    /// The controller sees the measurement of this many cycles ago.
+    #[serde(default)]
+    pub delay_cycles: usize,
+    /// The controller's terrain estimate is off by this much (the plant keeps the truth).
+    #[serde(default)]
+    pub p_front_error: [f64; 3],
+    #[serde(default)]
+    pub theta_front_error: [f64; 3],
+    /// A wheel slips sideways: from `slip_start` for `slip_duration` seconds,
+    /// wheel `slip_wheel` (1-based; 0 = none) moves along its axle at `slip_speed`.
+    #[serde(default)]
+    pub slip_wheel: usize,
+    #[serde(default)]
+    pub slip_start: f64,
+    #[serde(default)]
+    pub slip_duration: f64,
+    #[serde(default)]
+    pub slip_speed: f64,
+    /// Seed of the noise.
+    #[serde(default)]
+    pub seed: u64,
+}
+
+impl Faults {
+    pub fn none(&self) -> bool {
+        *self == Faults::default()
+    }
+
+    /// Is wheel `k` slipping at time `t`? Its lateral speed if so.
+    pub fn slip(&self, k: usize, t: f64) -> Option<f64> {
+        (self.slip_wheel == k && t >= self.slip_start && t < self.slip_start + self.slip_duration)
+            .then_some(self.slip_speed)
+    }
+}
+
+/// Deterministic Gaussian noise (SplitMix64 and Box-Muller).
+pub struct Noise {
+    state: u64,
+    spare: Option<f64>,
+}
+
+impl Noise {
+    pub fn new(seed: u64) -> Noise {
+        Noise {
+            state: seed ^ 0x9E37_79B9_7F4A_7C15,
+            spare: None,
+        }
+    }
+
+    fn uniform(&mut self) -> f64 {
+        self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// A standard normal sample.
+    pub fn gaussian(&mut self) -> f64 {
+        if let Some(s) = self.spare.take() {
+            return s;
+        }
+        let u1 = self.uniform().max(f64::MIN_POSITIVE);
+        let u2 = self.uniform();
+        let r = (-2.0 * u1.ln()).sqrt();
+        let (s, c) = (2.0 * std::f64::consts::PI * u2).sin_cos();
+        self.spare = Some(r * s);
+        r * c
+    }
+}
