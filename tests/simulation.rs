@@ -265,3 +265,35 @@ fn a_slipping_wheel_is_injected_and_the_crossing_survives_it() {
     assert!(slipped.metrics.reached_front_at.is_some() && slipped.metrics.all_on_front_at_end);
     assert!(slipped.metrics.all_finite);
 }
+
+#[test]
+fn with_the_joint_observer_both_conditions_cross_under_measurement_noise() {
+    for name in ["condition1", "condition2"] {
+        let mut sc = scenario(name, "noise");
+        sc.faults.head_position_noise = 0.001;
+        sc.faults.head_angle_noise = 0.5f64.to_radians();
+        sc.faults.joint_noise = 0.5f64.to_radians();
+        sc.faults.seed = 1;
+        sc.params.joint_filter = 0.1;
+        let r = run(
+            &sc,
+            RunOptions {
+                write: false,
+                progress: false,
+            },
+        )
+        .unwrap();
+        assert_eq!(r.ended, "complete", "{name}");
+        assert!(r.metrics.all_finite, "{name}");
+        assert!(
+            r.metrics.reached_front_at.is_some() && r.metrics.all_on_front_at_end,
+            "{name}"
+        );
+        // (the clearance stays above -1 cm, not yet above issue 5's -1 mm: see the README)
+        assert!(
+            r.metrics.min_clearance > -0.01,
+            "{name}: {}",
+            r.metrics.min_clearance
+        );
+    }
+}

@@ -221,6 +221,9 @@ pub struct Controller<R, const N: usize, const NJ: usize, const MC: usize> {
     phase: PhaseState,
     bundle: Bundle<N, MC>,
     head: HeadBundle<N, NJ>,
+    /// Joint-angle observer: estimate and last command (see `Params::joint_filter`).
+    psi_estimate: Option<[f64; NJ]>,
+    last_rates: [f64; NJ],
 }
 
 /// Per-cycle task quantities of the straddle law (at most 5 rows: r, c_psi_1, D).
@@ -270,6 +273,8 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             },
             bundle: Bundle::zeros(),
             head: HeadBundle::default(),
+            psi_estimate: None,
+            last_rates: [0.0; NJ],
         })
     }
 
@@ -387,6 +392,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
     pub fn step(&mut self, m: &Measurement<NJ>) -> Result<Command<NJ>, ControlError> {
         Self::check(m)?;
         self.check_ranges(m)?;
+        let m = &self.filtered(m);
         let mut cmd = match self.phase {
             PhaseState::Approach { .. } => self.approach(m)?,
             PhaseState::HeadAdaptive { .. } => self.head_adaptive(m)?,
@@ -397,7 +403,25 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         if !cmd.psi_dot.iter().all(|x| x.is_finite()) {
             return Err(ControlError::Numerical("joint rate command"));
         }
+        self.last_rates = cmd.psi_dot;
         Ok(cmd)
+    }
+
+    /// The measurement with its joint angles through the observer
+    /// `psi^ = psi^_prev + dt psi_dot_prev + alpha (psi - psi^_prev - dt psi_dot_prev)`:
+    /// the joints move as commanded, so the prediction is exact but for the
+    /// encoders' noise, which the gain `alpha` (`joint_filter`; 1 = off) attenuates.
+    fn filtered(&mut self, m: &Measurement<NJ>) -> Measurement<NJ> {
+        let alpha = self.params.joint_filter;
+        let mut out = *m;
+        if let Some(prev) = self.psi_estimate.filter(|_| alpha < 1.0) {
+            for j in 0..NJ {
+                let predicted = prev[j] + self.params.dt * self.last_rates[j];
+                out.psi[j] = predicted + alpha * (m.psi[j] - predicted);
+            }
+        }
+        self.psi_estimate = Some(out.psi);
+        out
     }
 
     /// Speed limit and joint angle limits, both by scaling the whole command

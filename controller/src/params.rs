@@ -47,6 +47,8 @@ pub struct Params {
     pub ham_tolerance: [f64; 2],
     /// ... for at least this long [s].
     pub ham_settle_time: f64,
+    /// Gain of the joint-angle observer (1: use the encoders as they are).
+    pub joint_filter: f64,
     /// Gain holding the pitch joints of the flat parts at zero [1/s].
     pub k_hold: f64,
     /// Damped least squares: damping starts when the smallest singular value
@@ -85,6 +87,7 @@ impl Params {
             ham_speed: 0.01,
             ham_tolerance: [0.001, 0.5f64.to_radians()],
             ham_settle_time: 0.0,
+            joint_filter: 1.0,
             k_hold: 1.0,
             dls_threshold: 0.02,
             dls_max_damping: 0.05,
@@ -144,6 +147,9 @@ impl Params {
             if !v.is_finite() {
                 return bad(name, "must be finite");
             }
+        }
+        if !(self.joint_filter > 0.0 && self.joint_filter <= 1.0) {
+            return bad("joint_filter", "must be in (0, 1]");
         }
         if !(self.ham_tolerance.iter().all(|t| t.is_finite() && *t > 0.0)) {
             return bad("ham_tolerance", "must be finite and positive");

@@ -7,31 +7,41 @@ use snakecross::sim::run::{RunOptions, run};
 use snakecross::sim::scenario::Scenario;
 use std::path::Path;
 
-/// The faults of the table: a name, a size, and the fault.
-pub fn cases() -> Vec<(&'static str, String, Faults)> {
+/// The faults of the table: a name, a size, the fault, and the gain of the
+/// controller's joint-angle observer (1: off).
+pub fn cases() -> Vec<(&'static str, String, Faults, f64)> {
     let deg = std::f64::consts::PI / 180.0;
-    let mut v = vec![("none", "-".to_string(), Faults::default())];
-    for (p, a, j) in [(0.001, 0.5, 0.5), (0.002, 1.0, 1.0)] {
+    let mut v = vec![("none", "-".to_string(), Faults::default(), 1.0)];
+    for (p, a, j, filter) in [
+        (0.001, 0.5, 0.5, 1.0),
+        (0.001, 0.5, 0.5, 0.1),
+        (0.002, 1.0, 1.0, 1.0),
+        (0.002, 1.0, 1.0, 0.1),
+    ] {
+        let name = if filter < 1.0 {
+            "noise, joint observer 0.1"
+        } else {
+            "noise: head pose, encoders"
+        };
+        let faults = Faults {
+            head_position_noise: p,
+            head_angle_noise: a * deg,
+            joint_noise: j * deg,
+            seed: 1,
+            ..Faults::default()
+        };
         v.push((
-            "noise: head pose, encoders",
+            name,
             format!("{} mm, {a} deg; {j} deg", p * 1e3),
-            Faults {
-                head_position_noise: p,
-                head_angle_noise: a * deg,
-                joint_noise: j * deg,
-                seed: 1,
-                ..Faults::default()
-            },
+            faults,
+            filter,
         ));
     }
-    v.push((
-        "measurement delay",
-        "1 cycle".into(),
-        Faults {
-            delay_cycles: 1,
-            ..Faults::default()
-        },
-    ));
+    let delay = Faults {
+        delay_cycles: 1,
+        ..Faults::default()
+    };
+    v.push(("measurement delay", "1 cycle".into(), delay, 1.0));
     for (d, a) in [(0.003, 0.2), (0.005, 0.5)] {
         v.push((
             "terrain estimate off",
@@ -41,6 +51,7 @@ pub fn cases() -> Vec<(&'static str, String, Faults)> {
                 theta_front_error: [a * deg, -a * deg, a * deg],
                 ..Faults::default()
             },
+            1.0,
         ));
     }
     for (wheel, speed) in [(6, 0.005), (8, 0.01)] {
@@ -54,6 +65,7 @@ pub fn cases() -> Vec<(&'static str, String, Faults)> {
                 slip_speed: speed,
                 ..Faults::default()
             },
+            1.0,
         ));
     }
     v
@@ -64,10 +76,11 @@ pub fn run_table(root: &Path) -> Result<()> {
         "| fault | size | condition | crosses | head RMS | worst r at a switch | smallest clearance | finite |"
     );
     println!("| --- | --- | --- | --- | --- | --- | --- | --- |");
-    for (name, size, faults) in cases() {
+    for (name, size, faults, filter) in cases() {
         for cond in ["condition1", "condition2"] {
             let mut sc = Scenario::from_file(&root.join(format!("scenarios/{cond}.toml")), root)?;
             sc.faults = faults.clone();
+            sc.params.joint_filter = filter;
             let r = run(&sc, RunOptions::default())?;
             let m = &r.metrics;
             let (d, a) = m.intervals.iter().fold((0.0f64, 0.0f64), |(d, a), i| {

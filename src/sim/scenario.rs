@@ -67,6 +67,8 @@ struct RawController {
     #[serde(default)]
     ham_settle_time: f64,
     k_hold: f64,
+    #[serde(default = "one")]
+    joint_filter: f64,
     dls_threshold: f64,
     dls_max_damping: f64,
 }
@@ -76,6 +78,10 @@ struct RawController {
 struct RawSimulation {
     substeps: usize,
     contact_tolerance: f64,
+}
+
+fn one() -> f64 {
+    1.0
 }
 
 /// A validated scenario.
@@ -352,6 +358,7 @@ impl Scenario {
                 ham_tolerance: c.ham_tolerance,
                 ham_settle_time: c.ham_settle_time,
                 k_hold: c.k_hold,
+                joint_filter: c.joint_filter,
                 dls_threshold: c.dls_threshold,
                 dls_max_damping: c.dls_max_damping,
             },
