@@ -415,9 +415,14 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         let alpha = self.params.joint_filter;
         let mut out = *m;
         if let Some(prev) = self.psi_estimate.filter(|_| alpha < 1.0) {
-            for j in 0..NJ {
-                let predicted = prev[j] + self.params.dt * self.last_rates[j];
-                out.psi[j] = predicted + alpha * (m.psi[j] - predicted);
+            for ((q, &p), (&rate, &measured)) in out
+                .psi
+                .iter_mut()
+                .zip(&prev)
+                .zip(self.last_rates.iter().zip(&m.psi))
+            {
+                let predicted = p + self.params.dt * rate;
+                *q = predicted + alpha * (measured - predicted);
             }
         }
         self.psi_estimate = Some(out.psi);
