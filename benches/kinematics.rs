@@ -40,12 +40,7 @@ fn state_of(sc: &Scenario, row: &Row) -> State<NJ> {
 }
 
 fn measurement(row: &Row) -> Measurement<NJ> {
-    Measurement {
-        t: row.t,
-        head_position: row.head,
-        head_axis: [row.r1[0], row.r1[3], row.r1[6]],
-        psi: row.psi.as_slice().try_into().unwrap(),
-    }
+    row.measurement()
 }
 
 fn bundle_benches(c: &mut Criterion, sc: &Scenario, rows: &[Row]) {

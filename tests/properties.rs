@@ -44,13 +44,8 @@ fn controllers() -> &'static Vec<(Ctl, Row)> {
     })
 }
 
-fn measurement(r: &Row) -> Measurement<17> {
-    Measurement {
-        t: r.t,
-        head_position: r.head,
-        head_axis: [r.r1[0], r.r1[3], r.r1[6]],
-        psi: r.psi.as_slice().try_into().unwrap(),
-    }
+fn measurement(row: &Row) -> Measurement<17> {
+    row.measurement()
 }
 
 const LIM: f64 = std::f64::consts::FRAC_PI_2;

@@ -41,15 +41,7 @@ fn a_whole_crossing_of_control_steps_allocates_nothing() {
     let sc = Scenario::from_file(&root.join("scenarios/condition1.toml"), &root).unwrap();
     // the measurements of a whole run (every phase and switch), recorded first
     let rows = run(&sc, RunOptions::default()).unwrap().rows;
-    let measurements: Vec<Measurement<17>> = rows
-        .iter()
-        .map(|r| Measurement {
-            t: r.t,
-            head_position: r.head,
-            head_axis: [r.r1[0], r.r1[3], r.r1[6]],
-            psi: r.psi.as_slice().try_into().unwrap(),
-        })
-        .collect();
+    let measurements: Vec<Measurement<17>> = rows.iter().map(|r| r.measurement()).collect();
     let terrain = Terrain {
         p_front: sc.p_front,
         theta_front: sc.theta_front,

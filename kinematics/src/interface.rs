@@ -259,3 +259,23 @@ pub trait RobotVisitor {
         robot: &R,
     ) -> Self::Output;
 }
+
+/// A borrowed robot is a robot: a controller can run on kinematics it does not own.
+impl<R: RobotKinematics<N, NJ, MC> + ?Sized, const N: usize, const NJ: usize, const MC: usize>
+    RobotKinematics<N, NJ, MC> for &R
+{
+    fn geometry(&self) -> &Geometry {
+        (**self).geometry()
+    }
+    fn evaluate(
+        &self,
+        config: Config,
+        state: &State<NJ>,
+        out: &mut Bundle<N, MC>,
+    ) -> Result<(), UnsupportedConfig> {
+        (**self).evaluate(config, state, out)
+    }
+    fn evaluate_head(&self, state: &State<NJ>, out: &mut HeadBundle<N, NJ>) {
+        (**self).evaluate_head(state, out)
+    }
+}

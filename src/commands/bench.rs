@@ -101,17 +101,12 @@ fn control_step_time<
         .ok_or_else(|| anyhow!("{}: the run never reaches the straddle phase", sc.file))?;
     let start = first + 10;
     let stop = (start + 8).min(rows.len());
-    let m = |r: &snakecross::sim::log::Row| Measurement::<NJ> {
-        t: r.t,
-        head_position: r.head,
-        head_axis: [r.r1[0], r.r1[3], r.r1[6]],
-        psi: r.psi.as_slice().try_into().expect("joint count"),
-    };
+    let m = |r: &snakecross::sim::log::Row| r.measurement::<NJ>();
     let terrain = Terrain {
         p_front: sc.p_front,
         theta_front: sc.theta_front,
     };
-    let mut ctl = Controller::<_, N, NJ, MC>::new(Borrowed(robot), sc.params, terrain)?;
+    let mut ctl = Controller::<_, N, NJ, MC>::new(robot, sc.params, terrain)?;
     for r in &rows[..start] {
         ctl.step(&m(r))?;
     }
@@ -119,28 +114,6 @@ fn control_step_time<
     Ok(time(&next, |x| {
         black_box(ctl.step(x).ok());
     }))
-}
-
-/// A borrowed robot, for a controller that owns its kinematics.
-struct Borrowed<'a, R>(&'a R);
-
-impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>
-    RobotKinematics<N, NJ, MC> for Borrowed<'_, R>
-{
-    fn geometry(&self) -> &Geometry {
-        self.0.geometry()
-    }
-    fn evaluate(
-        &self,
-        c: Config,
-        s: &State<NJ>,
-        out: &mut Bundle<N, MC>,
-    ) -> Result<(), kinematics::UnsupportedConfig> {
-        self.0.evaluate(c, s, out)
-    }
-    fn evaluate_head(&self, s: &State<NJ>, out: &mut kinematics::HeadBundle<N, NJ>) {
-        self.0.evaluate_head(s, out)
-    }
 }
 
 impl RobotVisitor for Timings {

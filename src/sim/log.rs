@@ -39,6 +39,26 @@ pub struct Row {
     pub degraded: bool,
 }
 
+impl Row {
+    /// The measurement the plant gave at this cycle (head pose from the logged
+    /// plant frame, joint angles), as a controller takes it.
+    ///
+    /// # Panics
+    /// If the row does not have `NJ` joint angles.
+    pub fn measurement<const NJ: usize>(&self) -> controller::Measurement<NJ> {
+        controller::Measurement {
+            t: self.t,
+            head_position: self.head,
+            head_axis: [self.r1[0], self.r1[3], self.r1[6]],
+            psi: self
+                .psi
+                .as_slice()
+                .try_into()
+                .expect("a row of this robot's joints"),
+        }
+    }
+}
+
 /// Column names, in order.
 pub fn header(joints: usize) -> Vec<String> {
     let mut h: Vec<String> = [

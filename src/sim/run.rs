@@ -71,7 +71,7 @@ impl RobotVisitor for Runner<'_> {
         let mut noise = super::faults::Noise::new(f.seed);
         let mut history: std::collections::VecDeque<Measurement<NJ>> =
             std::collections::VecDeque::new();
-        let mut ctl = Controller::<_, N, NJ, MC>::new(RobotRef(robot), sc.params, terrain)?;
+        let mut ctl = Controller::<_, N, NJ, MC>::new(robot, sc.params, terrain)?;
         let mut writer = if self.options.write {
             std::fs::create_dir_all(&sc.output)
                 .with_context(|| format!("creating {}", sc.output.display()))?;
@@ -207,28 +207,6 @@ pub fn resting_wheels(st: &controller::Status, n: usize) -> Vec<bool> {
             Phase::Straddle => k <= st.i_fe || k >= st.i_re,
         })
         .collect()
-}
-
-/// Borrowed robot kinematics (the controller owns its robot).
-struct RobotRef<'a, R>(&'a R);
-
-impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>
-    RobotKinematics<N, NJ, MC> for RobotRef<'_, R>
-{
-    fn geometry(&self) -> &kinematics::Geometry {
-        self.0.geometry()
-    }
-    fn evaluate(
-        &self,
-        c: kinematics::Config,
-        s: &kinematics::State<NJ>,
-        out: &mut kinematics::Bundle<N, MC>,
-    ) -> Result<(), kinematics::UnsupportedConfig> {
-        self.0.evaluate(c, s, out)
-    }
-    fn evaluate_head(&self, s: &kinematics::State<NJ>, out: &mut kinematics::HeadBundle<N, NJ>) {
-        self.0.evaluate_head(s, out)
-    }
 }
 
 /// Run `scenario` on its robot's generated kinematics.
