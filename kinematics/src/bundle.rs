@@ -9,7 +9,7 @@ use crate::Real;
 use crate::config::{Config, Dims};
 use crate::differentiate::Differentiator;
 use crate::geometry::Geometry;
-use crate::model::{ConnectionPart, HeadPart, PlanarChain, StageFn};
+use crate::model::{ConnectionPart, HeadPart, PlanarChain};
 use nalgebra::DMatrix;
 
 /// The run-time inputs of every configuration (the eval command's state).
@@ -262,9 +262,4 @@ pub fn head_bundle<S: Real, D: Differentiator<S>>(
         v: hv[3 + n_h],
         eta: (0..2 * n_h).map(|k| hj[(3 + n_h, k)]).collect(),
     }
-}
-
-/// Values only (no derivatives) of a stage, for plain evaluation.
-pub fn values<S: Real, F: StageFn>(f: &F, x: &[S], p: &[S]) -> Vec<S> {
-    f.eval(x, p)
 }

@@ -112,11 +112,6 @@ pub fn angle_to_plane<T: Real>(n: &Vector3<T>, v: &Vector3<T>) -> T {
     n.dot(v).asin()
 }
 
-/// Attitude of a rearward link vector in a plane's x-y axes (MODEL.md §1).
-pub fn attitude<T: Real>(x_axis: &Vector3<T>, y_axis: &Vector3<T>, e: &Vector3<T>) -> T {
-    T::angle(y_axis.dot(e), x_axis.dot(e))
-}
-
 /// Lift an `f64` constant into the scalar type.
 pub fn c<T: Real>(v: f64) -> T {
     T::from(v)

@@ -56,13 +56,7 @@ struct RawGeometry {
 impl Geometry {
     /// Read and validate a robot file.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Geometry, GeometryError> {
-        let path = path.as_ref();
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| GeometryError {
-            file: file.clone(),
-            field: "(file)".into(),
-            reason: format!("cannot read: {e}"),
-        })?;
+        let (file, text) = read_text(path.as_ref())?;
         Geometry::from_toml(&text, &file)
     }
 
@@ -189,6 +183,19 @@ impl Geometry {
     /// Capacity for `m_c` in fixed-size bundles: `2 n_c_max - 1`.
     pub fn max_connection_joints(&self) -> usize {
         2 * self.max_connection_wheels - 1
+    }
+}
+
+/// A configuration file's name (as shown in errors) and text.
+pub fn read_text(path: &Path) -> Result<(String, String), GeometryError> {
+    let file = path.display().to_string();
+    match std::fs::read_to_string(path) {
+        Ok(text) => Ok((file, text)),
+        Err(e) => Err(GeometryError {
+            file,
+            field: "(file)".into(),
+            reason: format!("cannot read: {e}"),
+        }),
     }
 }
 

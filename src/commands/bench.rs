@@ -240,13 +240,7 @@ pub fn run(
     let started = Instant::now();
     let module = codegen::generate_robot(&g, &robot.display().to_string())?;
     let seconds = started.elapsed().as_secs_f64();
-    let ops = module
-        .functions
-        .iter()
-        .fold(codegen::OpCounts::default(), |mut a, f| {
-            a += f.counts;
-            a
-        });
+    let ops = module.total_counts();
     println!(
         "{}: generation {seconds:.2} s, {} functions, {} lines; operations {} traced, {} simplified, {} live",
         robot.display(),

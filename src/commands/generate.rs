@@ -16,13 +16,7 @@ pub fn run(root: &Path, files: &[String], verbose: bool) -> Result<()> {
         let path = codegen::module_path(root, &module.name);
         std::fs::write(&path, &module.code)
             .with_context(|| format!("writing {}", path.display()))?;
-        let total = module
-            .functions
-            .iter()
-            .fold(codegen::OpCounts::default(), |mut a, f| {
-                a += f.counts;
-                a
-            });
+        let total = module.total_counts();
         println!(
             "{file}: {} functions, {} lines, generated in {:.2} s -> {}",
             module.functions.len(),

@@ -132,12 +132,7 @@ fn field_path(text: &str, at: usize) -> Option<String> {
 
 impl Scenario {
     pub fn from_file(path: &Path, root: &Path) -> Result<Scenario, GeometryError> {
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| GeometryError {
-            file: file.clone(),
-            field: "(file)".into(),
-            reason: format!("cannot read: {e}"),
-        })?;
+        let (file, text) = kinematics::geometry::read_text(path)?;
         Scenario::from_toml(&text, &file, root)
     }
 
