@@ -1,5 +1,6 @@
 //! The project's command-line tools, as a library so tests can call them:
-//! `eval` (generated kinematics as JSON) and the simulation.
+//! `eval` (generated kinematics as JSON), the simulation and the line protocol.
 
 pub mod eval;
+pub mod protocol;
 pub mod sim;

@@ -48,6 +48,12 @@ enum Command {
         #[arg(long)]
         scenario: Option<PathBuf>,
     },
+    /// Serve a scenario's controller over a line protocol: JSON measurements on
+    /// stdin, JSON commands on stdout, one per line (README "Line protocol").
+    Serve {
+        /// Scenario file giving the robot, terrain and controller parameters
+        scenario: PathBuf,
+    },
     /// Run both paper conditions under each injected fault; print the fault table.
     Faults,
     /// Print every quantity of one configuration as JSON, from the generated code.
@@ -88,6 +94,7 @@ fn run(cli: Cli) -> Result<()> {
             states,
             scenario,
         }) => commands::bench::run(&workspace_root(), &robot, states, scenario.as_deref()),
+        Some(Command::Serve { scenario }) => commands::serve::run(&workspace_root(), &scenario),
         Some(Command::Faults) => commands::faults::run_table(&workspace_root()),
         Some(Command::Run { scenario, out }) => {
             commands::run::run(&workspace_root(), &scenario, out)

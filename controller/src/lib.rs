@@ -4,7 +4,39 @@
 //! Construct a [`Controller`] once; each control cycle call
 //! [`Controller::step`] with the measurement and get the joint rates and a
 //! [`Status`]. After construction nothing allocates; bad input is a
-//! [`ControlError`], never a panic or a non-finite command.
+//! [`ControlError`], never a panic or a non-finite command. A controller is
+//! `Send` (when its robot type is): build it on one thread, run it on the
+//! loop's. A new terrain estimate is given with [`Controller::set_terrain`].
+//!
+//! ```
+//! use controller::{Controller, Measurement, Params, Phase, Terrain};
+//! use generated::Paper; // the paper's robot: N = 9 wheels, NJ = 17 joints, MC = 7
+//!
+//! // Table 1, condition 1: a step 9.7 cm high whose top is rolled by -0.107 rad.
+//! let terrain = Terrain { p_front: [0.595, 0.146, 0.097], theta_front: [-0.107, 0.0, 0.0] };
+//! let mut ctl = Controller::<_, 9, 17, 7>::new(Paper::new(), Params::condition1(), terrain)?;
+//!
+//! // Each cycle: the head pose (position and rearward axis e_1 of link 1, world
+//! // frame), the joint angles and the time. Here: straight on the rear plane,
+//! // head 1.5 cm from the edge, heading +x (the wheel axles are r_w = 29 mm above the ground).
+//! let measurement = Measurement {
+//!     t: 0.0,
+//!     head_position: [0.58, 0.146, 0.029],
+//!     head_axis: [-1.0, 0.0, 0.0],
+//!     psi: [0.0; 17],
+//! };
+//! let command = ctl.step(&measurement)?;
+//! assert_eq!(command.status.phase, Phase::HeadAdaptive); // close to the edge: the head lifts
+//! assert!(command.psi_dot.iter().all(|rate| rate.is_finite()));
+//! // A straight body is singular for the head task (J_h loses rank): the
+//! // pseudo-inverse damps it, and the status says so.
+//! assert!(command.status.degraded() && command.status.sigma_min < Params::condition1().dls_threshold);
+//!
+//! // Bad data is refused with a reason, and the controller goes on.
+//! let bad = Measurement { t: 0.2, psi: [f64::NAN; 17], ..measurement };
+//! assert_eq!(ctl.step(&bad).unwrap_err().to_string(), "measurement `psi` is not finite");
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 //!
 //! Phases (MODEL.md §5): approach on the rear plane (flat-plane law), head
 //! adaptive motion, straddling with propagation of the connection part
@@ -64,6 +96,18 @@ impl Phase {
             Phase::Straddle => "straddle",
             Phase::OnFront => "on_front",
         }
+    }
+
+    /// The phase of a [`Phase::name`].
+    pub fn from_name(name: &str) -> Option<Phase> {
+        [
+            Phase::Approach,
+            Phase::HeadAdaptive,
+            Phase::Straddle,
+            Phase::OnFront,
+        ]
+        .into_iter()
+        .find(|p| p.name() == name)
     }
 }
 
@@ -138,6 +182,18 @@ pub enum SetupError {
     },
 }
 
+impl SetupError {
+    /// A short machine-readable name of the reason (for line protocols and logs).
+    pub fn code(&self) -> &'static str {
+        match self {
+            SetupError::TerrainNotFinite(_) => "terrain_not_finite",
+            SetupError::TooSteep { .. } => "terrain_too_steep",
+            SetupError::Parameter { .. } => "parameter",
+            SetupError::Sizes { .. } => "robot_sizes",
+        }
+    }
+}
+
 /// Largest tilt of the front plane the controller accepts [deg].
 pub const MAX_FRONT_TILT_DEG: f64 = 45.0;
 
@@ -170,8 +226,25 @@ pub enum ControlError {
     },
     #[error(transparent)]
     Unsupported(#[from] UnsupportedConfig),
+    #[error("time {t} s is before the previous measurement's {previous} s")]
+    TimeWentBack { t: f64, previous: f64 },
     #[error("numerical failure in {0}")]
     Numerical(&'static str),
+}
+
+impl ControlError {
+    /// A short machine-readable name of the reason (for line protocols and logs).
+    pub fn code(&self) -> &'static str {
+        match self {
+            ControlError::NotFinite(_) => "not_finite",
+            ControlError::HeadAxis(_) => "head_axis_not_unit",
+            ControlError::JointBeyondLimit { .. } => "joint_beyond_limit",
+            ControlError::HeadOffPlane { .. } => "head_off_plane",
+            ControlError::Unsupported(_) => "unsupported_configuration",
+            ControlError::TimeWentBack { .. } => "time_went_back",
+            ControlError::Numerical(_) => "numerical",
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -224,6 +297,8 @@ pub struct Controller<R, const N: usize, const NJ: usize, const MC: usize> {
     /// Joint-angle observer: estimate and last command (see `Params::joint_filter`).
     psi_estimate: Option<[f64; NJ]>,
     last_rates: [f64; NJ],
+    /// Time of the last measurement acted on (`-inf` before the first).
+    last_t: f64,
 }
 
 /// Per-cycle task quantities of the straddle law (at most 5 rows: r, c_psi_1, D).
@@ -244,6 +319,30 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
                 mc: MC,
             });
         }
+        let front = Self::front_plane(&terrain)?;
+        params.check()?;
+        Ok(Controller {
+            robot,
+            geometry,
+            params,
+            terrain,
+            front,
+            rear: FrontPlane::new([0.0; 3], [0.0; 3]),
+            phase: PhaseState::Approach {
+                w_h0: [0.0; 3],
+                t0: 0.0,
+                started: false,
+            },
+            bundle: Bundle::zeros(),
+            head: HeadBundle::default(),
+            psi_estimate: None,
+            last_rates: [0.0; NJ],
+            last_t: f64::NEG_INFINITY,
+        })
+    }
+
+    /// The front plane of `terrain`, if it is one the robot can cross.
+    fn front_plane(terrain: &Terrain) -> Result<FrontPlane<f64>, SetupError> {
         if !terrain.p_front.iter().all(|x| x.is_finite()) {
             return Err(SetupError::TerrainNotFinite("p_front"));
         }
@@ -258,24 +357,21 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
                 max_deg: MAX_FRONT_TILT_DEG,
             });
         }
-        params.check()?;
-        Ok(Controller {
-            robot,
-            geometry,
-            params,
-            terrain,
-            front: FrontPlane::new(terrain.p_front, terrain.theta_front),
-            rear: FrontPlane::new([0.0; 3], [0.0; 3]),
-            phase: PhaseState::Approach {
-                w_h0: [0.0; 3],
-                t0: 0.0,
-                started: false,
-            },
-            bundle: Bundle::zeros(),
-            head: HeadBundle::default(),
-            psi_estimate: None,
-            last_rates: [0.0; NJ],
-        })
+        Ok(front)
+    }
+
+    /// A new terrain estimate (front plane origin and attitude (1)), used from
+    /// the next cycle on. A terrain the controller would refuse at
+    /// construction is refused here too, and the old estimate is kept.
+    pub fn set_terrain(&mut self, terrain: Terrain) -> Result<(), SetupError> {
+        self.front = Self::front_plane(&terrain)?;
+        self.terrain = terrain;
+        Ok(())
+    }
+
+    /// The terrain estimate in use.
+    pub fn terrain(&self) -> &Terrain {
+        &self.terrain
     }
 
     pub fn params(&self) -> &Params {
@@ -368,9 +464,15 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         Ok(())
     }
 
-    fn check(m: &Measurement<NJ>) -> Result<(), ControlError> {
+    fn check(&self, m: &Measurement<NJ>) -> Result<(), ControlError> {
         if !m.t.is_finite() {
             return Err(ControlError::NotFinite("t"));
+        }
+        if m.t < self.last_t {
+            return Err(ControlError::TimeWentBack {
+                t: m.t,
+                previous: self.last_t,
+            });
         }
         if !m.head_position.iter().all(|x| x.is_finite()) {
             return Err(ControlError::NotFinite("head_position"));
@@ -390,8 +492,9 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
 
     /// One control cycle.
     pub fn step(&mut self, m: &Measurement<NJ>) -> Result<Command<NJ>, ControlError> {
-        Self::check(m)?;
+        self.check(m)?;
         self.check_ranges(m)?;
+        self.last_t = m.t;
         let m = &self.filtered(m);
         let mut cmd = match self.phase {
             PhaseState::Approach { .. } => self.approach(m)?,

@@ -82,6 +82,37 @@ pub fn min_clearance(
 }
 
 impl Plant {
+    /// The robot at the scenario's initial pose on its terrain (the true one).
+    pub fn from_scenario(sc: &super::scenario::Scenario) -> Plant {
+        let g = &sc.geometry;
+        Plant {
+            geometry: g.clone(),
+            front: FrontPlane::new(sc.p_front, sc.theta_front),
+            head: Vector3::new(sc.head[0], sc.head[1], g.wheel_radius),
+            r1: kinematics::frames::rot_z(sc.heading),
+            psi: sc.psi.clone(),
+            contact_tolerance: sc.contact_tolerance,
+        }
+    }
+
+    /// What exact sensors measure at time `t`: head position, head axis
+    /// `e_1` (the first column of `R_1`) and joint angles.
+    ///
+    /// # Panics
+    /// If the plant's robot does not have `NJ` joints.
+    pub fn measurement<const NJ: usize>(&self, t: f64) -> controller::Measurement<NJ> {
+        controller::Measurement {
+            t,
+            head_position: self.head.into(),
+            head_axis: self.r1.column(0).into_owned().into(),
+            psi: self
+                .psi
+                .as_slice()
+                .try_into()
+                .expect("a plant of this robot's joints"),
+        }
+    }
+
     pub fn body(&self) -> Body<f64> {
         from_head(&self.geometry, self.head, self.r1, &self.psi)
     }

@@ -5,9 +5,9 @@ use super::metrics::{Metrics, measure};
 use super::plant::{Plant, min_clearance};
 use super::scenario::Scenario;
 use anyhow::{Context, Result, anyhow, bail};
-use controller::{Controller, Measurement, Terrain};
+use controller::{Controller, Measurement};
 use kinematics::RobotKinematics;
-use kinematics::frames::{FrontPlane, rot_z};
+use kinematics::frames::FrontPlane;
 use kinematics::interface::RobotVisitor;
 use nalgebra::Vector3;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -43,35 +43,15 @@ impl RobotVisitor for Runner<'_> {
         robot: &R,
     ) -> Result<RunResult> {
         let sc = self.scenario;
-        if robot.geometry() != &sc.geometry {
-            bail!(
-                "{}: the generated code for robot `{}` differs from {}; regenerate with `{}`",
-                sc.file,
-                sc.geometry.name,
-                sc.robot_file,
-                codegen::robot::regenerate_command(&sc.robot_file)
-            );
-        }
+        check_generated(sc, robot.geometry())?;
         let g = &sc.geometry;
         let front = FrontPlane::new(sc.p_front, sc.theta_front);
-        let mut plant = Plant {
-            geometry: g.clone(),
-            front,
-            head: Vector3::new(sc.head[0], sc.head[1], g.wheel_radius),
-            r1: rot_z(sc.heading),
-            psi: sc.psi.clone(),
-            contact_tolerance: sc.contact_tolerance,
-        };
-        // the controller's terrain estimate (off by the fault, if any); the plant keeps the truth
+        let mut plant = Plant::from_scenario(sc);
         let f = &sc.faults;
-        let terrain = Terrain {
-            p_front: std::array::from_fn(|i| sc.p_front[i] + f.p_front_error[i]),
-            theta_front: std::array::from_fn(|i| sc.theta_front[i] + f.theta_front_error[i]),
-        };
         let mut noise = super::faults::Noise::new(f.seed);
         let mut history: std::collections::VecDeque<Measurement<NJ>> =
             std::collections::VecDeque::new();
-        let mut ctl = Controller::<_, N, NJ, MC>::new(robot, sc.params, terrain)?;
+        let mut ctl = Controller::<_, N, NJ, MC>::new(robot, sc.params, sc.terrain_estimate())?;
         let mut writer = if self.options.write {
             std::fs::create_dir_all(&sc.output)
                 .with_context(|| format!("creating {}", sc.output.display()))?;
@@ -90,14 +70,7 @@ impl RobotVisitor for Runner<'_> {
                 break;
             }
             let t = cycle as f64 * dt;
-            let mut psi = [0.0; NJ];
-            psi.copy_from_slice(&plant.psi);
-            let meas = Measurement {
-                t,
-                head_position: plant.head.into(),
-                head_axis: plant.r1.column(0).into_owned().into(),
-                psi,
-            };
+            let meas = plant.measurement::<NJ>(t);
             // what the controller sees: delayed and noisy
             history.push_back(meas);
             while history.len() > f.delay_cycles + 1 {
@@ -126,7 +99,7 @@ impl RobotVisitor for Runner<'_> {
             };
             let body = plant.body();
             let (clearance, link) = min_clearance(g, &front, &body, 20);
-            let support = resting_wheels(&cmd.status, N);
+            let support = resting_wheels(cmd.status.phase, cmd.status.i_fe, cmd.status.i_re, N);
             let slip = f
                 .slip(f.slip_wheel, t)
                 .filter(|_| f.slip_wheel > 0)
@@ -197,26 +170,46 @@ impl RobotVisitor for Runner<'_> {
     }
 }
 
-/// Wheels the control scheme rests on the ground in the phase `st` reports.
-pub fn resting_wheels(st: &controller::Status, n: usize) -> Vec<bool> {
+/// Refuse to run `sc` on generated code made from a different robot file.
+pub fn check_generated(sc: &Scenario, generated: &kinematics::Geometry) -> Result<()> {
+    if generated != &sc.geometry {
+        bail!(
+            "{}: the generated code for robot `{}` differs from {}; regenerate with `{}`",
+            sc.file,
+            sc.geometry.name,
+            sc.robot_file,
+            codegen::robot::regenerate_command(&sc.robot_file)
+        );
+    }
+    Ok(())
+}
+
+/// Call `visitor` with the generated robot of scenario `sc`.
+pub fn visit_robot<V: RobotVisitor>(sc: &Scenario, visitor: V) -> Result<V::Output> {
+    generated::visit(&sc.geometry.name, visitor).ok_or_else(|| {
+        anyhow!(
+            "{}: no generated code for robot `{}`; generate it with `{}` and rebuild",
+            sc.file,
+            sc.geometry.name,
+            codegen::robot::regenerate_command(&sc.robot_file)
+        )
+    })
+}
+
+/// Wheels the control scheme rests on the ground in the phase, `i_fe` and
+/// `i_re` a command's status reports.
+pub fn resting_wheels(phase: controller::Phase, i_fe: usize, i_re: usize, n: usize) -> Vec<bool> {
     use controller::Phase;
     (1..=n)
-        .map(|k| match st.phase {
+        .map(|k| match phase {
             Phase::Approach | Phase::OnFront => true,
-            Phase::HeadAdaptive => k >= st.i_re,
-            Phase::Straddle => k <= st.i_fe || k >= st.i_re,
+            Phase::HeadAdaptive => k >= i_re,
+            Phase::Straddle => k <= i_fe || k >= i_re,
         })
         .collect()
 }
 
 /// Run `scenario` on its robot's generated kinematics.
 pub fn run(scenario: &Scenario, options: RunOptions) -> Result<RunResult> {
-    generated::visit(&scenario.geometry.name, Runner { scenario, options }).ok_or_else(|| {
-        anyhow!(
-            "{}: no generated code for robot `{}`; generate it with `{}` and rebuild",
-            scenario.file,
-            scenario.geometry.name,
-            codegen::robot::regenerate_command(&scenario.robot_file)
-        )
-    })?
+    visit_robot(scenario, Runner { scenario, options })?
 }

@@ -131,6 +131,16 @@ fn field_path(text: &str, at: usize) -> Option<String> {
 }
 
 impl Scenario {
+    /// The terrain as the controller is told it: the true one plus the
+    /// `[faults]` estimate error, if any.
+    pub fn terrain_estimate(&self) -> controller::Terrain {
+        let f = &self.faults;
+        controller::Terrain {
+            p_front: std::array::from_fn(|i| self.p_front[i] + f.p_front_error[i]),
+            theta_front: std::array::from_fn(|i| self.theta_front[i] + f.theta_front_error[i]),
+        }
+    }
+
     pub fn from_file(path: &Path, root: &Path) -> Result<Scenario, GeometryError> {
         let (file, text) = kinematics::geometry::read_text(path)?;
         Scenario::from_toml(&text, &file, root)
