@@ -135,7 +135,7 @@ fn control_step<R: RobotKinematics<N, NJ, MC>>(
         p_front: sc.p_front,
         theta_front: sc.theta_front,
     };
-    let mut ctl = Controller::<R, N, NJ, MC>::new(robot, sc.params, terrain).unwrap();
+    let mut ctl = Controller::<&R, N, NJ, MC>::new(&robot, sc.params, terrain).unwrap();
     // two seconds into the straddle interval with i_fe = 3, well away from a switch
     let start = rows
         .iter()
@@ -146,14 +146,20 @@ fn control_step<R: RobotKinematics<N, NJ, MC>>(
         ctl.step(&measurement(r)).unwrap();
     }
     let next: Vec<Measurement<NJ>> = rows[start..start + 8].iter().map(measurement).collect();
-    // The controller moves on through the same eight cycles again and again:
-    // every call runs the full straddle law (no switch happens in them).
+    // Each timed step starts from the controller as it was at `start` (a copy
+    // made outside the timing) and takes one of the eight measurements after
+    // it: every call runs the full straddle law (no switch happens in them),
+    // and time never goes back for the controller.
     let mut k = 0;
     c.bench_function(&format!("control step/{name}"), |b| {
-        b.iter(|| {
-            k += 1;
-            black_box(ctl.step(black_box(&next[k % 8])).unwrap())
-        })
+        b.iter_batched_ref(
+            || ctl.clone(),
+            |ctl| {
+                k += 1;
+                black_box(ctl.step(black_box(&next[k % 8])).unwrap())
+            },
+            criterion::BatchSize::SmallInput,
+        )
     });
 }
 

@@ -20,7 +20,7 @@ use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::io::{self, BufRead, Write};
 
-/// Longest input line accepted [bytes]; a measurement of a 33-wheel robot
+/// Longest input line accepted \[bytes\]; a measurement of a 33-wheel robot
 /// written with 17 digits per number is under 2 KiB.
 pub const MAX_LINE: usize = 64 * 1024;
 

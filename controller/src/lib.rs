@@ -58,13 +58,13 @@ use target::{Ramp, angle_error, head_trajectory};
 /// What the controller measures each cycle.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Measurement<const NJ: usize> {
-    /// Time [s].
+    /// Time \[s\].
     pub t: f64,
-    /// Head position (front end of link 1) in the world frame [m].
+    /// Head position (front end of link 1) in the world frame \[m\].
     pub head_position: [f64; 3],
     /// Rearward unit vector `e_1` of the head link in the world frame.
     pub head_axis: [f64; 3],
-    /// Joint angles [rad].
+    /// Joint angles \[rad\].
     pub psi: [f64; NJ],
 }
 
@@ -194,13 +194,13 @@ impl SetupError {
     }
 }
 
-/// Largest tilt of the front plane the controller accepts [deg].
+/// Largest tilt of the front plane the controller accepts \[deg\].
 pub const MAX_FRONT_TILT_DEG: f64 = 45.0;
 
-/// How far a measured joint may be beyond `psi_lim` before the measurement is refused [rad].
+/// How far a measured joint may be beyond `psi_lim` before the measurement is refused \[rad\].
 pub const JOINT_TOLERANCE: f64 = 0.05;
 
-/// How far the head may be from the plane it should rest on before the measurement is refused [m].
+/// How far the head may be from the plane it should rest on before the measurement is refused \[m\].
 pub const HEAD_PLANE_TOLERANCE: f64 = 0.05;
 
 /// Why a cycle produced no command.

@@ -6,11 +6,11 @@ use kinematics::Redundancy;
 /// `scenarios/condition1.toml` for each field's meaning and default.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Params {
-    /// Control cycle [s] (0.2 in the paper).
+    /// Control cycle \[s\] (0.2 in the paper).
     pub dt: f64,
-    /// `K_p` of (26): head tracking gains [1/s].
+    /// `K_p` of (26): head tracking gains \[1/s\].
     pub k_p: [f64; 3],
-    /// `K_c` of (31): connection part gains [1/s].
+    /// `K_c` of (31): connection part gains \[1/s\].
     pub k_c: [f64; 3],
     /// `k_v` of the redundancy term `l = k_v eta^T`.
     pub k_v: f64,
@@ -19,37 +19,37 @@ pub struct Params {
     /// `n_c_min`, `n_c_max` of (12), (15).
     pub n_c_min: usize,
     pub n_c_max: usize,
-    /// `eps_d` of (14) [m] and `eps_psi` of (18) [rad].
+    /// `eps_d` of (14) \[m\] and `eps_psi` of (18) \[rad\].
     pub eps_d: f64,
     pub eps_psi: f64,
-    /// Target (46): `v_p` [m/s], `A` [m], `T` [s], `theta_hd` [rad].
+    /// Target (46): `v_p` \[m/s\], `A` \[m\], `T` \[s\], `theta_hd` \[rad\].
     pub v_p: f64,
     pub amplitude: f64,
     pub period: f64,
     pub theta_hd: f64,
-    /// Phase of the wave (46) at the start of the approach [rad]: the approach
+    /// Phase of the wave (46) at the start of the approach \[rad\]: the approach
     /// target continues the path the body lies on.
     pub approach_phase: f64,
-    /// Time over which a target is interpolated after a switch [s].
+    /// Time over which a target is interpolated after a switch \[s\].
     pub interpolation_time: f64,
-    /// Time over which `k_v` ramps up after a wheel joins the connection part [s]
+    /// Time over which `k_v` ramps up after a wheel joins the connection part \[s\]
     /// (0: switch on at full strength, as the paper does).
     pub lift_ramp_time: f64,
     /// Head adaptive motion: starts when the head is this close to the edge
-    /// (projected, along the rear plane) [m]; ends when `|r_h - r_hd|` is within
+    /// (projected, along the rear plane) \[m\]; ends when `|r_h - r_hd|` is within
     /// `ham_tolerance` (metres for `d_1`, radians for the angles) after the interpolation.
     pub ham_start_distance: f64,
     /// `k_v` of the head adaptive motion's redundancy term (0: minimal-norm joint motion).
     pub ham_k_v: f64,
-    /// Speed at which the target of `d_1` moves in the head adaptive motion [m/s]
+    /// Speed at which the target of `d_1` moves in the head adaptive motion \[m/s\]
     /// (the interpolation lasts at least `interpolation_time`).
     pub ham_speed: f64,
     pub ham_tolerance: [f64; 2],
-    /// ... for at least this long [s].
+    /// ... for at least this long \[s\].
     pub ham_settle_time: f64,
     /// Gain of the joint-angle observer (1: use the encoders as they are).
     pub joint_filter: f64,
-    /// Gain holding the pitch joints of the flat parts at zero [1/s].
+    /// Gain holding the pitch joints of the flat parts at zero \[1/s\].
     pub k_hold: f64,
     /// Damped least squares: damping starts when the smallest singular value
     /// falls below `dls_threshold` and reaches `dls_max_damping` at zero.

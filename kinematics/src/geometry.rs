@@ -16,13 +16,13 @@ pub struct Geometry {
     pub name: String,
     /// Number of wheel pairs `n` (2n links, 2n-1 joints).
     pub wheels: usize,
-    /// `l_1 .. l_2n`, head link first [m].
+    /// `l_1 .. l_2n`, head link first \[m\].
     pub link_lengths: Vec<f64>,
-    /// `r_w` [m].
+    /// `r_w` \[m\].
     pub wheel_radius: f64,
-    /// `psi_lim` [rad].
+    /// `psi_lim` \[rad\].
     pub joint_limit: f64,
-    /// Largest `|psi_dot|` the controller may command [rad/s].
+    /// Largest `|psi_dot|` the controller may command \[rad/s\].
     pub joint_speed_limit: f64,
     /// Largest `n_c` generated for (`n_c_max`).
     pub max_connection_wheels: usize,

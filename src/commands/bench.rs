@@ -40,7 +40,7 @@ fn states<const NJ: usize>(count: usize) -> Vec<State<NJ>> {
         .collect()
 }
 
-/// Median time per call [ns] of `f` over `states`, 5 repeats.
+/// Median time per call \[ns\] of `f` over `states`, 5 repeats.
 fn time<S>(states: &[S], mut f: impl FnMut(&S)) -> f64 {
     let reps = (200_000 / states.len().max(1)).clamp(1, 200);
     let mut runs: Vec<f64> = (0..5)
@@ -81,7 +81,7 @@ struct Timings {
     scenario: Option<snakecross::sim::scenario::Scenario>,
 }
 
-/// Median time of one control step [ns]: the scenario is simulated, the
+/// Median time of one control step \[ns\]: the scenario is simulated, the
 /// controller replayed into the middle of its first straddle interval, and
 /// steps timed on the next cycles (no switch among them).
 fn control_step_time<
@@ -111,9 +111,16 @@ fn control_step_time<
         ctl.step(&m(r))?;
     }
     let next: Vec<Measurement<NJ>> = rows[start..stop].iter().map(m).collect();
-    Ok(time(&next, |x| {
-        black_box(ctl.step(x).ok());
-    }))
+    // Each step starts from a copy of the controller at `start` (time never
+    // goes back for it); the copy's own cost is timed apart and taken off.
+    let step_and_copy = time(&next, |x| {
+        let mut c = ctl.clone();
+        black_box(c.step(x).ok());
+    });
+    let copy = time(&next, |_| {
+        black_box(ctl.clone());
+    });
+    Ok(step_and_copy - copy)
 }
 
 impl RobotVisitor for Timings {

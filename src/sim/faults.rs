@@ -8,13 +8,13 @@ use serde::Deserialize;
 #[derive(Clone, Debug, Default, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Faults {
-    /// Standard deviation of the noise on the measured head position [m].
+    /// Standard deviation of the noise on the measured head position \[m\].
     #[serde(default)]
     pub head_position_noise: f64,
-    /// Standard deviation of the noise on the measured head attitude [rad].
+    /// Standard deviation of the noise on the measured head attitude \[rad\].
     #[serde(default)]
     pub head_angle_noise: f64,
-    /// Standard deviation of the noise on every joint encoder [rad].
+    /// Standard deviation of the noise on every joint encoder \[rad\].
     #[serde(default)]
     pub joint_noise: f64,
     /// The controller sees the measurement of this many cycles ago.

@@ -17,7 +17,7 @@ pub struct Interval {
     pub i_fe: usize,
     pub i_re: usize,
     pub front_transition: bool,
-    /// `|d - r_w|` [m] and the larger of `|a_phi|`, `|l_phi|` [rad] at the interval's end.
+    /// `|d - r_w|` \[m\] and the larger of `|a_phi|`, `|l_phi|` \[rad\] at the interval's end.
     pub distance_error: f64,
     pub angle_error: f64,
     /// Long enough for the interpolation and three time constants to pass.
@@ -49,7 +49,7 @@ pub struct Metrics {
     pub degraded_cycles: usize,
     pub max_skid: f64,
     pub all_finite: bool,
-    /// Largest joint rate commanded [rad/s].
+    /// Largest joint rate commanded \[rad/s\].
     pub max_joint_rate: f64,
     pub min_sigma: f64,
     pub max_cond_a: f64,

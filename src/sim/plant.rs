@@ -14,7 +14,7 @@ use kinematics::body::{Body, from_head, from_wheel};
 use kinematics::frames::FrontPlane;
 use nalgebra::{Matrix3, Matrix6, Rotation3, SVector, Vector3, Vector6};
 
-/// Time constant with which a loaded wheel settles onto the surface [s].
+/// Time constant with which a loaded wheel settles onto the surface \[s\].
 pub const SETTLE_TIME: f64 = 0.5;
 
 /// A grounded wheel's constraints: no velocity along `axle` (but `slip`, a
@@ -42,7 +42,7 @@ pub struct Plant {
 /// What one control cycle of motion did.
 #[derive(Clone, Debug, Default)]
 pub struct StepReport {
-    /// Largest skid speed (axle or normal direction) of a grounded wheel [m/s].
+    /// Largest skid speed (axle or normal direction) of a grounded wheel \[m/s\].
     pub skid: f64,
     /// Grounded wheels at the last sub-step (index 0 is wheel 1).
     pub grounded: Vec<bool>,
