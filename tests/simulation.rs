@@ -3,8 +3,7 @@
 //!
 //! The bars are issue 3's: head RMS under 5 mm and 1 degree after the head
 //! adaptive motion, r within 1 mm and 0.5 degree before every switch, body
-//! clearance above -1 mm, no joint beyond psi_lim, finite outputs. The step
-//! down does not cross yet and is not asserted (see the README).
+//! clearance above -1 mm, no joint beyond psi_lim, finite outputs.
 
 use kinematics::frames::FrontPlane;
 use snakecross::sim::log::{END_MARK, read};
@@ -115,6 +114,11 @@ fn the_seven_wheel_robot_climbs_a_sloped_step_and_meets_every_bar() {
 #[test]
 fn an_oblique_rolled_edge_is_crossed_and_meets_every_bar() {
     crossing_meets_the_bars("oblique", Some(-1e-3));
+}
+
+#[test]
+fn a_step_down_is_descended_and_meets_every_bar() {
+    crossing_meets_the_bars("step_down", Some(-1e-3));
 }
 
 #[test]
