@@ -12,6 +12,7 @@ fn paper_plant(psi: Vec<f64>) -> Plant {
         r1: rot_z(std::f64::consts::PI),
         psi,
         contact_tolerance: 0.002,
+        wheel_half_track: snakecross::sim::plant::DEFAULT_HALF_TRACK,
         geometry: g,
     }
 }

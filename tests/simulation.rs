@@ -270,34 +270,42 @@ fn a_slipping_wheel_is_injected_and_the_crossing_survives_it() {
     assert!(slipped.metrics.all_finite);
 }
 
+/// Issue 5's noise (1 mm / 0.5 deg on the head pose, 0.5 deg on every
+/// encoder), four noise sequences each: with the joint observer both
+/// conditions cross with finite commands. (Before the plant kept wheel pairs
+/// flat on the ground, sequence 2 rolled the nearly straight body over and
+/// dived the head 11 cm into the rear plane.) The body still touches the
+/// terrain by up to a few millimetres (README "Bad input and faults"): issue
+/// 5's "no penetration" is not met yet, and this asserts what is measured.
 #[test]
 fn with_the_joint_observer_both_conditions_cross_under_measurement_noise() {
     for name in ["condition1", "condition2"] {
-        let mut sc = scenario(name, "noise");
-        sc.faults.head_position_noise = 0.001;
-        sc.faults.head_angle_noise = 0.5f64.to_radians();
-        sc.faults.joint_noise = 0.5f64.to_radians();
-        sc.faults.seed = 1;
-        sc.params.joint_filter = 0.1;
-        let r = run(
-            &sc,
-            RunOptions {
-                write: false,
-                progress: false,
-            },
-        )
-        .unwrap();
-        assert_eq!(r.ended, "complete", "{name}");
-        assert!(r.metrics.all_finite, "{name}");
-        assert!(
-            r.metrics.reached_front_at.is_some() && r.metrics.all_on_front_at_end,
-            "{name}"
-        );
-        // (the clearance stays above -1 cm, not yet above issue 5's -1 mm: see the README)
-        assert!(
-            r.metrics.min_clearance > -0.01,
-            "{name}: {}",
-            r.metrics.min_clearance
-        );
+        for seed in 1..=4 {
+            let mut sc = scenario(name, "noise");
+            sc.faults.head_position_noise = 0.001;
+            sc.faults.head_angle_noise = 0.5f64.to_radians();
+            sc.faults.joint_noise = 0.5f64.to_radians();
+            sc.faults.seed = seed;
+            sc.params.joint_filter = 0.03;
+            let r = run(
+                &sc,
+                RunOptions {
+                    write: false,
+                    progress: false,
+                },
+            )
+            .unwrap();
+            assert_eq!(r.ended, "complete", "{name}, seed {seed}");
+            assert!(r.metrics.all_finite, "{name}, seed {seed}");
+            assert!(
+                r.metrics.reached_front_at.is_some() && r.metrics.all_on_front_at_end,
+                "{name}, seed {seed}: did not cross"
+            );
+            assert!(
+                r.metrics.min_clearance > -0.006,
+                "{name}, seed {seed}: clearance {} m",
+                r.metrics.min_clearance
+            );
+        }
     }
 }

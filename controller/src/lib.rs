@@ -708,7 +708,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
                 close_since,
             };
         }
-        let (r_hd, r_hd_dot) = ramp.at(m.t);
+        let (r_hd, r_hd_dot) = ramp.at(m.t, self.params.dt);
         let close = (r_h[0] - r_final[0]).abs() <= self.params.ham_tolerance[0]
             && r_h[1].abs() <= self.params.ham_tolerance[1]
             && r_h[2].abs() <= self.params.ham_tolerance[1];
@@ -888,13 +888,13 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             st.t0,
             p.interpolation_time,
         );
-        let (th, th_dot) = heading.at(m.t);
+        let (th, th_dot) = heading.at(m.t, p.dt);
         (w_hd[2], w_hd_dot[2]) = (th[0], th_dot[0]);
         let v = self.head_velocity(w_h, w_hd, w_hd_dot);
         // (26)
         let psi_f = Self::triangular_solve(&b.a1, &b.b1, &v, d.n_f);
         // (29)-(30): H1~ = H1 G1, H2~ = H1 G2, H3~ = H2, with rows [r; c_psi_1; D]
-        let (r_d, r_d_dot) = st.r_ramp.at(m.t);
+        let (r_d, r_d_dot) = st.r_ramp.at(m.t, p.dt);
         let mut h1 = Task::<3>::zeros();
         let mut h2 = Task::<N>::zeros();
         let mut h3 = Task::<MC>::zeros();
@@ -916,7 +916,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         if st.front_transition {
             // c_psi_1 is the first connection joint: H-hat's row [0 0 0 1 0 ..] (17)
             h3[(rows, 0)] = 1.0;
-            let (cd, cd_dot) = st.psi_ramp.at(m.t);
+            let (cd, cd_dot) = st.psi_ramp.at(m.t, p.dt);
             y[rows] = cd_dot[0] + p.k_c[0] * (cd[0] - m.psi[2 * st.i_fe - 1]);
             rows += 1;
         }

@@ -22,23 +22,26 @@ impl<const K: usize> Ramp<K> {
         }
     }
 
-    /// Value and time derivative at `t`.
-    pub fn at(&self, t: f64) -> ([f64; K], [f64; K]) {
+    /// Value at `t`.
+    pub fn value(&self, t: f64) -> [f64; K] {
         let s = if self.duration > 0.0 {
             ((t - self.t_start) / self.duration).clamp(0.0, 1.0)
         } else {
             1.0
         };
-        let moving = self.duration > 0.0 && t >= self.t_start && t < self.t_start + self.duration;
-        let mut v = [0.0; K];
-        let mut d = [0.0; K];
-        for i in 0..K {
-            v[i] = self.start[i] + s * (self.end[i] - self.start[i]);
-            if moving {
-                d[i] = (self.end[i] - self.start[i]) / self.duration;
-            }
-        }
-        (v, d)
+        std::array::from_fn(|i| self.start[i] + s * (self.end[i] - self.start[i]))
+    }
+
+    /// Value at `t` and the rate to feed forward over the control cycle
+    /// `[t, t + dt]`: the mean slope over that cycle, `(value(t + dt) -
+    /// value(t)) / dt`. A command is held for the whole cycle, so this lands
+    /// on the end exactly; the instantaneous slope would carry on for a full
+    /// cycle past the end whenever the end falls inside one (a 2 s ramp of a
+    /// pitch joint overshot by 0.05 rad that way).
+    pub fn at(&self, t: f64, dt: f64) -> ([f64; K], [f64; K]) {
+        let v = self.value(t);
+        let next = self.value(t + dt);
+        (v, std::array::from_fn(|i| (next[i] - v[i]) / dt))
     }
 
     /// Has the ramp reached its end at `t`?

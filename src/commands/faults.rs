@@ -14,12 +14,12 @@ pub fn cases() -> Vec<(&'static str, String, Faults, f64)> {
     let mut v = vec![("none", "-".to_string(), Faults::default(), 1.0)];
     for (p, a, j, filter) in [
         (0.001, 0.5, 0.5, 1.0),
-        (0.001, 0.5, 0.5, 0.1),
+        (0.001, 0.5, 0.5, 0.03),
         (0.002, 1.0, 1.0, 1.0),
-        (0.002, 1.0, 1.0, 0.1),
+        (0.002, 1.0, 1.0, 0.03),
     ] {
         let name = if filter < 1.0 {
-            "noise, joint observer 0.1"
+            "noise, joint observer 0.03"
         } else {
             "noise: head pose, encoders"
         };

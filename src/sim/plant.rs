@@ -3,8 +3,10 @@
 //! The pose is the head position and head-link frame `R_1` plus the joint
 //! angles. Each sub-step, the twist of the head frame is the least-squares
 //! solution of the grounded wheels' constraints (no velocity along the axle,
-//! none along the plane's normal) given the commanded joint rates; the
-//! residual is how fast the wheels would have to skid. A wheel is grounded
+//! none along the plane's normal, and the axle kept parallel to the plane:
+//! each wheel is a pair on an axle, MODEL.md's `a_phi = 0` of proper contact)
+//! given the commanded joint rates; the residual is how fast the wheels would
+//! have to skid. A wheel is grounded
 //! when it is within `contact_tolerance` of the terrain under it and the
 //! commanded motion does not lift it off (a wheel can push on the ground, not
 //! pull). Contacts and clearances come from the 3-D body model.
@@ -16,6 +18,10 @@ use nalgebra::{Matrix3, Matrix6, Rotation3, SVector, Vector3, Vector6};
 
 /// Time constant with which a loaded wheel settles onto the surface \[s\].
 pub const SETTLE_TIME: f64 = 0.5;
+
+/// Half the track of a wheel pair [m] when a scenario does not give it (the
+/// paper does not give its robot's).
+pub const DEFAULT_HALF_TRACK: f64 = 0.05;
 
 /// A grounded wheel's constraints: no velocity along `axle` (but `slip`, a
 /// fault), none along `normal` (but settling by `clearance`).
@@ -37,6 +43,9 @@ pub struct Plant {
     pub r1: Matrix3<f64>,
     pub psi: Vec<f64>,
     pub contact_tolerance: f64,
+    /// Half the distance between the two wheels of an axle [m]: how strongly
+    /// the ground keeps a loaded axle parallel to it.
+    pub wheel_half_track: f64,
 }
 
 /// What one control cycle of motion did.
@@ -92,6 +101,7 @@ impl Plant {
             r1: kinematics::frames::rot_z(sc.heading),
             psi: sc.psi.clone(),
             contact_tolerance: sc.contact_tolerance,
+            wheel_half_track: sc.wheel_half_track,
         }
     }
 
@@ -117,33 +127,37 @@ impl Plant {
         from_head(&self.geometry, self.head, self.r1, &self.psi)
     }
 
-    /// Velocity of every wheel from the joint rates with the frame of the link
+    /// Velocity of every wheel, and angular velocity of the link carrying its
+    /// axle (link `2k`), from the joint rates with the frame of the link
     /// behind wheel `base` held still (joints ahead of it swing the front,
     /// joints behind it the rear).
-    fn relative_wheel_velocities(
+    fn relative_wheel_motion(
         &self,
         body: &Body<f64>,
         psi_dot: &[f64],
         base: usize,
-    ) -> Vec<Vector3<f64>> {
+    ) -> Vec<(Vector3<f64>, Vector3<f64>)> {
         let n = self.geometry.wheels;
         let base_link = base_link(base, n);
         (1..=n)
             .map(|k| {
                 let p = body.wheel(k);
-                let mut v = Vector3::zeros();
+                let (mut v, mut w) = (Vector3::zeros(), Vector3::zeros());
                 for j in 1..2 * n {
                     let r = body.frame(j);
                     let axis = if j % 2 == 1 { r.column(2) } else { r.column(1) };
-                    let swing = axis.cross(&(p - body.points[j])) * psi_dot[j - 1];
-                    // joint j joins link j (ahead) to link j+1 (behind); wheel k is at points[2k]
+                    let spin = axis * psi_dot[j - 1];
+                    // joint j joins link j (ahead) to link j+1 (behind); wheel k is
+                    // at points[2k], the rear end of link 2k
                     if j >= base_link && 2 * k > j {
-                        v += swing;
-                    } else if j < base_link && 2 * k < j {
-                        v -= swing;
+                        v += spin.cross(&(p - body.points[j]));
+                        w += spin;
+                    } else if j < base_link && 2 * k <= j {
+                        v -= spin.cross(&(p - body.points[j]));
+                        w -= spin;
                     }
                 }
-                v
+                (v, w)
             })
             .collect()
     }
@@ -153,12 +167,17 @@ impl Plant {
     fn solve_twist(
         rows: &[Contact],
         set: &[bool],
-        rel: &[Vector3<f64>],
+        rel: &[(Vector3<f64>, Vector3<f64>)],
         body: &Body<f64>,
         origin: &Vector3<f64>,
+        half_track: f64,
     ) -> Vector6<f64> {
         let mut ata = Matrix6::<f64>::identity() * 1e-10;
         let mut atb = Vector6::<f64>::zeros();
+        let mut add = |row: SVector<f64, 6>, target: f64| {
+            ata += row * row.transpose();
+            atb += row * target;
+        };
         for &Contact {
             wheel: k,
             axle,
@@ -171,6 +190,7 @@ impl Plant {
                 continue;
             }
             let arm = body.wheel(k) - origin;
+            let (v_rel, w_rel) = rel[k - 1];
             // No velocity along the axle (no skid) and none along the normal (no
             // sinking in, no lifting off), weighted alike. A loaded wheel a little
             // off the surface settles onto it (its weight; the ground pushing
@@ -179,9 +199,19 @@ impl Plant {
                 let row = SVector::<f64, 6>::from_iterator(
                     u.iter().copied().chain(arm.cross(&u).iter().copied()),
                 );
-                ata += row * row.transpose();
-                atb += row * (target - u.dot(&rel[k - 1]));
+                add(row, target - u.dot(&v_rel));
             }
+            // Both wheels of the pair on the ground: the axle stays parallel to
+            // the surface, d(n . a)/dt = (a x n) . omega = 0 (settling likewise);
+            // weighted by the half track, as the normal rows of the two wheels
+            // at +-half_track along the axle would add up.
+            let tilt = axle.cross(&normal) * half_track;
+            let row =
+                SVector::<f64, 6>::from_iterator([0.0; 3].into_iter().chain(tilt.iter().copied()));
+            add(
+                row,
+                -half_track * normal.dot(&axle) / SETTLE_TIME - tilt.dot(&w_rel),
+            );
         }
         ata.cholesky()
             .map(|c| c.solve(&atb))
@@ -224,7 +254,7 @@ impl Plant {
             let mut set = vec![false; n];
             for k in 1..=n {
                 let (normal, clearance) = surface_at(&g, &self.front, body.wheel(k));
-                if support[k - 1] && clearance.abs() <= self.contact_tolerance {
+                if support[k - 1] && clearance <= self.contact_tolerance {
                     let lateral = slip.filter(|s| s.0 == k).map_or(0.0, |s| s.1);
                     rows.push(Contact {
                         wheel: k,
@@ -239,9 +269,9 @@ impl Plant {
             // the base: the middle grounded wheel (or wheel 1 when none is)
             let grounded: Vec<usize> = rows.iter().map(|r| r.wheel).collect();
             let base = grounded.get(grounded.len() / 2).copied().unwrap_or(1);
-            let rel = self.relative_wheel_velocities(&body, psi_dot, base);
+            let rel = self.relative_wheel_motion(&body, psi_dot, base);
             let origin = *body.wheel(base);
-            let xi = Self::solve_twist(&rows, &set, &rel, &body, &origin);
+            let xi = Self::solve_twist(&rows, &set, &rel, &body, &origin, self.wheel_half_track);
             let (v, w) = (
                 xi.fixed_rows::<3>(0).into_owned(),
                 xi.fixed_rows::<3>(3).into_owned(),
@@ -256,7 +286,7 @@ impl Plant {
                              clearance,
                              slip,
                          }| {
-                            let u = v + w.cross(&(body.wheel(k) - origin)) + rel[k - 1];
+                            let u = v + w.cross(&(body.wheel(k) - origin)) + rel[k - 1].0;
                             (axle.dot(&u) - slip)
                                 .abs()
                                 .max((normal.dot(&u) + clearance / SETTLE_TIME).abs())
@@ -313,4 +343,58 @@ pub fn orthonormalized(m: &Matrix3<f64>) -> Matrix3<f64> {
     let x = m.column(0).normalize();
     let y = (m.column(1) - x * x.dot(&m.column(1))).normalize();
     Matrix3::from_columns(&[x, y, x.cross(&y)])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The relative motion of every wheel point and axle link equals the
+    /// finite difference of the body rebuilt from the base with the joints moved.
+    #[test]
+    fn relative_wheel_motion_is_the_derivative_of_the_body() {
+        let g = Geometry::from_file(
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/paper.toml"),
+        )
+        .unwrap();
+        let psi: Vec<f64> = (0..g.joints())
+            .map(|j| 0.3 * ((j as f64) * 1.7).sin())
+            .collect();
+        let psi_dot: Vec<f64> = (0..g.joints())
+            .map(|j| 0.5 * ((j as f64) * 0.9 + 0.4).cos())
+            .collect();
+        let plant = Plant {
+            geometry: g.clone(),
+            front: FrontPlane::new([0.6, 0.0, 0.05], [0.0, 0.1, 0.0]),
+            head: Vector3::new(0.1, 0.2, 0.029),
+            r1: kinematics::frames::rot_z(2.0) * Rotation3::from_euler_angles(0.1, -0.2, 0.0),
+            psi: psi.clone(),
+            contact_tolerance: 0.002,
+            wheel_half_track: DEFAULT_HALF_TRACK,
+        };
+        let body = plant.body();
+        let h = 1e-7;
+        for base in 1..=g.wheels {
+            let rel = plant.relative_wheel_motion(&body, &psi_dot, base);
+            let moved: Vec<f64> = psi.iter().zip(&psi_dot).map(|(q, r)| q + h * r).collect();
+            let bl = base_link(base, g.wheels);
+            let after = from_wheel(&g, base, *body.wheel(base), *body.frame(bl), &moved);
+            for k in 1..=g.wheels {
+                let v = (after.wheel(k) - body.wheel(k)) / h;
+                let dr =
+                    (after.frame(2 * k) * body.frame(2 * k).transpose() - Matrix3::identity()) / h;
+                let w = Vector3::new(dr[(2, 1)], dr[(0, 2)], dr[(1, 0)]);
+                assert!(
+                    (v - rel[k - 1].0).norm() < 1e-5,
+                    "base {base}, wheel {k}: v {v:?} vs {:?}",
+                    rel[k - 1].0
+                );
+                assert!(
+                    (w - rel[k - 1].1).norm() < 1e-5,
+                    "base {base}, wheel {k}: w {w:?} vs {:?}",
+                    rel[k - 1].1
+                );
+            }
+        }
+    }
 }

@@ -78,6 +78,12 @@ struct RawController {
 struct RawSimulation {
     substeps: usize,
     contact_tolerance: f64,
+    #[serde(default = "default_half_track")]
+    wheel_half_track: f64,
+}
+
+fn default_half_track() -> f64 {
+    super::plant::DEFAULT_HALF_TRACK
 }
 
 fn one() -> f64 {
@@ -101,6 +107,8 @@ pub struct Scenario {
     pub params: Params,
     pub substeps: usize,
     pub contact_tolerance: f64,
+    /// Half the distance between the two wheels of an axle [m] (plant only).
+    pub wheel_half_track: f64,
     /// Injected faults (none by default).
     pub faults: super::faults::Faults,
 }
@@ -318,6 +326,10 @@ impl Scenario {
             "simulation.contact_tolerance",
             raw.simulation.contact_tolerance,
         )?;
+        positive(
+            "simulation.wheel_half_track",
+            raw.simulation.wheel_half_track,
+        )?;
         let name = Path::new(file)
             .file_stem()
             .and_then(|s| s.to_str())
@@ -369,6 +381,7 @@ impl Scenario {
             },
             substeps: raw.simulation.substeps,
             contact_tolerance: raw.simulation.contact_tolerance,
+            wheel_half_track: raw.simulation.wheel_half_track,
             faults: raw.faults.clone(),
         })
     }
