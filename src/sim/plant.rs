@@ -19,7 +19,7 @@ use nalgebra::{Matrix3, Matrix6, Rotation3, SVector, Vector3, Vector6};
 /// Time constant with which a loaded wheel settles onto the surface \[s\].
 pub const SETTLE_TIME: f64 = 0.5;
 
-/// Half the track of a wheel pair [m] when a scenario does not give it (the
+/// Half the track of a wheel pair \[m\] when a scenario does not give it (the
 /// paper does not give its robot's).
 pub const DEFAULT_HALF_TRACK: f64 = 0.05;
 
@@ -43,7 +43,7 @@ pub struct Plant {
     pub r1: Matrix3<f64>,
     pub psi: Vec<f64>,
     pub contact_tolerance: f64,
-    /// Half the distance between the two wheels of an axle [m]: how strongly
+    /// Half the distance between the two wheels of an axle \[m\]: how strongly
     /// the ground keeps a loaded axle parallel to it.
     pub wheel_half_track: f64,
 }

@@ -107,7 +107,7 @@ pub struct Scenario {
     pub params: Params,
     pub substeps: usize,
     pub contact_tolerance: f64,
-    /// Half the distance between the two wheels of an axle [m] (plant only).
+    /// Half the distance between the two wheels of an axle \[m\] (plant only).
     pub wheel_half_track: f64,
     /// Injected faults (none by default).
     pub faults: super::faults::Faults,
