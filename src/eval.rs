@@ -29,7 +29,7 @@ pub struct StateFile {
 
 /// An error in a named input file: which file, which field, why.
 #[derive(Debug, thiserror::Error)]
-#[error("{file}: field `{field}`: {reason}")]
+#[error("{}", kinematics::geometry::show_error(file, field, reason))]
 pub struct InputError {
     pub file: String,
     pub field: String,
@@ -48,9 +48,13 @@ impl StateFile {
             .map_err(|e| err("(file)", format!("cannot read: {e}")))?;
         serde_json::from_str(&text).map_err(|e| {
             let msg = e.to_string();
-            let field =
-                kinematics::geometry::field_of_message(&msg).unwrap_or_else(|| "(syntax)".into());
-            err(&field, msg)
+            match kinematics::geometry::field_of_message(&msg) {
+                Some(field) => err(&field, msg),
+                None if e.is_syntax() || e.is_eof() => {
+                    err("(syntax)", format!("not valid JSON: {msg}"))
+                }
+                None => err("(syntax)", msg),
+            }
         })
     }
 

@@ -69,8 +69,22 @@ fn workspace_root() -> PathBuf {
     std::env::current_dir().expect("current directory")
 }
 
+/// Let a closed pipe end the program quietly, as `cat | head` does, instead
+/// of failing on the next print (`snakecross faults | head`). `serve`
+/// keeps SIGPIPE ignored: it ends its session cleanly on a closed pipe.
+fn die_quietly_on_closed_pipe() {
+    use nix::sys::signal::{SigHandler, Signal, signal};
+    // SAFETY: called once at start-up, before any other thread exists; the
+    // default action installs no handler code.
+    let _ = unsafe { signal(Signal::SIGPIPE, SigHandler::SigDfl) };
+}
+
 fn main() -> ExitCode {
-    match run(Cli::parse()) {
+    let cli = Cli::parse();
+    if !matches!(cli.command, Some(Command::Serve { .. })) {
+        die_quietly_on_closed_pipe();
+    }
+    match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");

@@ -31,12 +31,46 @@ pub struct Geometry {
 }
 
 /// A robot file that cannot be used: which file, which field, and why.
+/// `field` is `(file)` when the file cannot be read and `(syntax)` when it
+/// is not valid TOML.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("{file}: field `{field}`: {reason}")]
+#[error("{}", show_error(file, field, reason))]
 pub struct GeometryError {
     pub file: String,
     pub field: String,
     pub reason: String,
+}
+
+/// `FILE: field `F`: reason`, or without the field for the whole file or its syntax.
+pub fn show_error(file: &str, field: &str, reason: &str) -> String {
+    match field {
+        "(file)" => format!("{file}: {reason}"),
+        "(syntax)" => format!("{file}: {reason}"),
+        _ => format!("{file}: field `{field}`: {reason}"),
+    }
+}
+
+/// `line L, column C` of byte `at` in `text` (1-based).
+pub fn line_column(text: &str, at: usize) -> String {
+    let before = text.get(..at).unwrap_or(text);
+    let line = before.matches('\n').count() + 1;
+    let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+    format!("line {line}, column {column}")
+}
+
+/// A hint when a file of one kind is given where another is expected.
+pub fn kind_hint(text: &str, expected: &str) -> &'static str {
+    let robot = text.contains("max_connection_wheels") || text.contains("wheel_radius");
+    let scenario = text.contains("[controller]") || text.contains("[terrain]");
+    match expected {
+        "robot" if scenario => {
+            " (this looks like a scenario file; give the robot file it names, e.g. robots/paper.toml)"
+        }
+        "scenario" if robot && !scenario => {
+            " (this looks like a robot file; give a scenario file, e.g. scenarios/condition1.toml)"
+        }
+        _ => "",
+    }
 }
 
 #[derive(Deserialize)]
@@ -215,12 +249,17 @@ pub fn toml_error(file: &str, text: &str, e: &toml::de::Error) -> GeometryError 
         .unwrap_or_else(|| "(syntax)".to_string());
     let location = e
         .span()
-        .map(|s| format!(" (at byte {})", s.start))
+        .map(|s| format!(" ({})", line_column(text, s.start)))
         .unwrap_or_default();
+    let what = if field == "(syntax)" {
+        "not valid TOML: "
+    } else {
+        ""
+    };
     GeometryError {
         file: file.to_string(),
         field,
-        reason: format!("{msg}{location}"),
+        reason: format!("{what}{msg}{location}{}", kind_hint(text, "robot")),
     }
 }
 
@@ -229,14 +268,24 @@ fn key_at(text: &str, at: usize) -> Option<String> {
     let line_start = text.get(..at)?.rfind('\n').map_or(0, |i| i + 1);
     let line = text[line_start..].lines().next()?;
     let key = line.split('=').next()?.trim();
-    (!key.is_empty() && line.contains('=')).then(|| key.to_string())
+    let is_key = !key.is_empty()
+        && key
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "_-.\"".contains(c));
+    (is_key && line.contains('=')).then(|| key.to_string())
 }
 
 /// serde names the field in backquotes: "missing field `x`", "unknown field `y`, expected ...".
+/// (A parser's "expected `=`" names no field: only identifiers count.)
 pub fn field_of_message(msg: &str) -> Option<String> {
     let start = msg.find('`')? + 1;
     let len = msg[start..].find('`')?;
-    Some(msg[start..start + len].to_string())
+    let name = &msg[start..start + len];
+    let identifier = !name.is_empty()
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+    identifier.then(|| name.to_string())
 }
 
 impl fmt::Display for Geometry {

@@ -240,6 +240,11 @@ pub fn run(
     states: usize,
     scenario: Option<&std::path::Path>,
 ) -> Result<()> {
+    if states == 0 {
+        return Err(anyhow!(
+            "--states must be at least 1 (the number of random states to time over)"
+        ));
+    }
     let scenario = scenario
         .map(|p| snakecross::sim::scenario::Scenario::from_file(p, root))
         .transpose()?;

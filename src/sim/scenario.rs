@@ -113,6 +113,24 @@ pub struct Scenario {
     pub faults: super::faults::Faults,
 }
 
+/// The table holding byte `at`: its `[name]` if `at` is on or under a table
+/// header, "" at the top level.
+fn table_at(text: &str, at: usize) -> String {
+    let line_end = text[at.min(text.len())..]
+        .find('\n')
+        .map_or(text.len(), |i| at + i);
+    text[..line_end]
+        .lines()
+        .rev()
+        .find_map(|l| {
+            l.trim()
+                .strip_prefix('[')
+                .and_then(|l| l.strip_suffix(']'))
+                .map(str::to_string)
+        })
+        .unwrap_or_default()
+}
+
 /// The `section.key` of the TOML line holding byte `at`.
 fn field_path(text: &str, at: usize) -> Option<String> {
     let before = text.get(..at)?;
@@ -162,10 +180,23 @@ impl Scenario {
         };
         let raw: RawScenario = toml::from_str(text).map_err(|e| {
             let msg = e.message().to_string();
-            let from_span = e.span().and_then(|s| field_path(text, s.start));
+            let from_span = e
+                .span()
+                .and_then(|s| field_path(text, s.start))
+                .filter(|p| {
+                    p.chars()
+                        .all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c))
+                });
             let named = kinematics::geometry::field_of_message(&msg);
+            // a missing key is reported with the span of the table that lacks it
+            let from_span = if msg.starts_with("missing field") {
+                e.span().map(|s| table_at(text, s.start))
+            } else {
+                from_span
+            };
             let field = match (named, from_span) {
                 // serde names the key; the span says which table it is in
+                (Some(k), Some(p)) if p.is_empty() => k,
                 (Some(k), Some(p)) if p.ends_with(&k) || !p.contains('.') => {
                     if p.contains('.') || p == k {
                         p
@@ -178,7 +209,22 @@ impl Scenario {
                 (None, Some(p)) => p,
                 (None, None) => "(syntax)".into(),
             };
-            err(&field, msg)
+            let location = e
+                .span()
+                .map(|s| format!(" ({})", kinematics::geometry::line_column(text, s.start)))
+                .unwrap_or_default();
+            let what = if field == "(syntax)" {
+                "not valid TOML: "
+            } else {
+                ""
+            };
+            err(
+                &field,
+                format!(
+                    "{what}{msg}{location}{}",
+                    kinematics::geometry::kind_hint(text, "scenario")
+                ),
+            )
         })?;
         let geometry = Geometry::from_file(root.join(&raw.robot)).map_err(|e| {
             err(

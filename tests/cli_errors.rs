@@ -1,0 +1,104 @@
+//! What a new user sees when a command line is wrong: every message names
+//! the file, the field and what to fix, and the exit status is 1.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn fails_with(args: &[&str], expected: &[&str]) {
+    let out = Command::new(env!("CARGO_BIN_EXE_snakecross"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("running snakecross");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{args:?}: {stderr}");
+    for e in expected {
+        assert!(stderr.contains(e), "{args:?}: expected {e:?} in: {stderr}");
+    }
+    assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+}
+
+#[test]
+fn wrong_files_are_named_with_the_field_and_the_fix() {
+    let dir = std::env::temp_dir().join(format!("snakecross-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let missing_key = dir.join("missing.toml");
+    std::fs::write(
+        &missing_key,
+        "robot = \"robots/paper.toml\"\nduration = 10.0\noutput = \"x\"\n[terrain]\np_front = [0.6, 0.1, 0.05]\n",
+    )
+    .unwrap();
+    let missing_key = missing_key.to_str().unwrap();
+    let cases: &[(&[&str], &[&str])] = &[
+        (&["run", "nosuch.toml"], &["nosuch.toml: cannot read"]),
+        (
+            &["run", "robots/paper.toml"],
+            &[
+                "unknown field `head_adaptive_wheels`",
+                "this looks like a robot file",
+            ],
+        ),
+        (
+            &["serve", "robots/paper.toml"],
+            &["this looks like a robot file", "scenarios/condition1.toml"],
+        ),
+        (
+            &["run", "README.md"],
+            &["README.md: not valid TOML", "line 3, column"],
+        ),
+        (
+            &["run", missing_key],
+            &["field `terrain.theta_front`: missing field `theta_front`"],
+        ),
+        (
+            &[
+                "eval",
+                "scenarios/condition1.toml",
+                "states/paper_straddle.json",
+            ],
+            &["this looks like a scenario file", "robots/paper.toml"],
+        ),
+        (
+            &["eval", "robots/paper.toml", "README.md"],
+            &["README.md: not valid JSON"],
+        ),
+        (
+            &["bench", "robots/paper.toml", "--states", "0"],
+            &["--states must be at least 1"],
+        ),
+        (&["generate", "nosuch.toml"], &["nosuch.toml: cannot read"]),
+    ];
+    for (args, expected) in cases {
+        fails_with(args, expected);
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `snakecross faults | head` ends quietly when `head` closes the pipe.
+#[test]
+fn a_closed_pipe_ends_the_output_quietly() {
+    use std::io::Read;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_snakecross"))
+        .arg("faults")
+        .current_dir(root())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = [0u8; 16];
+    child
+        .stdout
+        .as_mut()
+        .unwrap()
+        .read_exact(&mut first)
+        .unwrap();
+    drop(child.stdout.take()); // the reader goes away, as `head` does
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(!stderr.contains("Broken pipe"), "{stderr}");
+}
