@@ -53,7 +53,15 @@ pub struct Metrics {
     pub max_joint_rate: f64,
     pub min_sigma: f64,
     pub max_cond_a: f64,
+    /// Wheels the control scheme rests on the ground while more than 2 mm
+    /// above it (their support is assumed, not real: e.g. wheel 1
+    /// cantilevered over a step face after the head adaptive motion).
+    /// Per wheel (index 0 is wheel 1): cycles, first and last time.
+    pub unsupported: Vec<(usize, f64, f64)>,
 }
+
+/// A wheel this far above the terrain does not bear load \[m\].
+const OFF_THE_GROUND: f64 = 0.002;
 
 fn body_of(g: &Geometry, row: &Row) -> Body<f64> {
     let r1 = Matrix3::from_row_slice(&row.r1);
@@ -100,6 +108,23 @@ pub fn measure(g: &Geometry, front: &FrontPlane<f64>, rows: &[Row], settle_time:
         }
         if c < -0.001 {
             m.penetrating_cycles += 1;
+        }
+        if let Some(phase) = controller::Phase::from_name(&row.phase) {
+            let rests = super::run::resting_wheels(phase, row.i_fe, row.i_re, g.wheels);
+            let off: Vec<usize> = (1..=g.wheels)
+                .filter(|&k| {
+                    rests[k - 1]
+                        && kinematics::body::clearance(g, front, body.wheel(k)) > OFF_THE_GROUND
+                })
+                .collect();
+            m.unsupported.resize(g.wheels, (0, f64::NAN, f64::NAN));
+            for k in off {
+                let u = &mut m.unsupported[k - 1];
+                if u.0 == 0 {
+                    u.1 = row.t;
+                }
+                (u.0, u.2) = (u.0 + 1, row.t);
+            }
         }
         m.max_joint_angle = row
             .psi
@@ -234,6 +259,21 @@ impl Metrics {
             self.min_clearance_link,
             self.penetrating_cycles
         );
+        let off: Vec<String> = self
+            .unsupported
+            .iter()
+            .enumerate()
+            .filter(|(_, u)| u.0 > 0)
+            .map(|(k, u)| format!("wheel {} {} cycles ({:.1}-{:.1} s)", k + 1, u.0, u.1, u.2))
+            .collect();
+        if off.is_empty() {
+            s += "every wheel the scheme rests is on the ground\n";
+        } else {
+            s += &format!(
+                "rested by the scheme but more than 2 mm off the ground: {}\n",
+                off.join(", ")
+            );
+        }
         s += &format!(
             "largest joint angle {:.3} rad (limit {:.3}); largest joint rate {:.3} rad/s (limit {:.3})\n",
             self.max_joint_angle, g.joint_limit, self.max_joint_rate, g.joint_speed_limit
