@@ -490,11 +490,41 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         Ok(())
     }
 
-    /// One control cycle.
+    /// One control cycle: the joint rates to hold until the next one.
+    ///
+    /// A refused measurement (`Err`) gives no command; the controller then
+    /// takes it that the joints stopped (the joint-angle observer predicts
+    /// no motion after the last command's cycle until the next command) and
+    /// is otherwise left as it was.
     pub fn step(&mut self, m: &Measurement<NJ>) -> Result<Command<NJ>, ControlError> {
+        if m.t.is_finite() && m.t >= self.last_t {
+            self.predict_joints(m.t);
+        }
+        let result = self.try_step(m);
+        if result.is_err() {
+            self.last_rates = [0.0; NJ];
+        }
+        result
+    }
+
+    /// Carry the joint estimate forward to `t`: the last command ran for one
+    /// cycle at most, then the joints stopped.
+    fn predict_joints(&mut self, t: f64) {
+        let moved = (t - self.last_t).clamp(0.0, self.params.dt);
+        if let Some(estimate) = self.psi_estimate.as_mut() {
+            for (q, rate) in estimate.iter_mut().zip(&self.last_rates) {
+                *q += moved * rate;
+            }
+        }
+        if t - self.last_t >= self.params.dt {
+            self.last_rates = [0.0; NJ];
+        }
+        self.last_t = t;
+    }
+
+    fn try_step(&mut self, m: &Measurement<NJ>) -> Result<Command<NJ>, ControlError> {
         self.check(m)?;
         self.check_ranges(m)?;
-        self.last_t = m.t;
         let m = &self.filtered(m);
         let mut cmd = match self.phase {
             PhaseState::Approach { .. } => self.approach(m)?,
@@ -511,21 +541,16 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
     }
 
     /// The measurement with its joint angles through the observer
-    /// `psi^ = psi^_prev + dt psi_dot_prev + alpha (psi - psi^_prev - dt psi_dot_prev)`:
+    /// `psi^ = psi^_prev + dt psi_dot_prev + alpha (psi - psi^_prev - dt psi_dot_prev)`
+    /// (the prediction `psi^_prev + dt psi_dot_prev` made by `predict_joints`):
     /// the joints move as commanded, so the prediction is exact but for the
     /// encoders' noise, which the gain `alpha` (`joint_filter`; 1 = off) attenuates.
     fn filtered(&mut self, m: &Measurement<NJ>) -> Measurement<NJ> {
         let alpha = self.params.joint_filter;
         let mut out = *m;
-        if let Some(prev) = self.psi_estimate.filter(|_| alpha < 1.0) {
-            for ((q, &p), (&rate, &measured)) in out
-                .psi
-                .iter_mut()
-                .zip(&prev)
-                .zip(self.last_rates.iter().zip(&m.psi))
-            {
-                let predicted = p + self.params.dt * rate;
-                *q = predicted + alpha * (measured - predicted);
+        if let Some(predicted) = self.psi_estimate.filter(|_| alpha < 1.0) {
+            for ((q, &p), &measured) in out.psi.iter_mut().zip(&predicted).zip(&m.psi) {
+                *q = p + alpha * (measured - p);
             }
         }
         self.psi_estimate = Some(out.psi);

@@ -14,3 +14,72 @@ fn controller_and_its_outputs_are_send() {
     assert_send_sync::<Command<17>>();
     assert_send_sync::<Status>();
 }
+
+/// The joint observer predicts where the joints are from the commands and the
+/// time that passed: after a refused measurement the joints are taken to be
+/// held, and a measurement half a cycle after a command finds them half way.
+/// With exact measurements the observed controller then commands what an
+/// unobserved one does.
+#[test]
+fn a_refused_measurement_means_the_joints_were_held() {
+    use controller::{Measurement, Params, Terrain};
+    let terrain = Terrain {
+        p_front: [0.595, 0.146, 0.097],
+        theta_front: [-0.107, 0.0, 0.0],
+    };
+    let raw = Params::condition1();
+    let observed = Params {
+        joint_filter: 0.3,
+        ..raw
+    };
+    let mut plain = Controller::<_, 9, 17, 7>::new(Paper::new(), raw, terrain).unwrap();
+    let mut filtered = Controller::<_, 9, 17, 7>::new(Paper::new(), observed, terrain).unwrap();
+    let mut psi = [0.0; 17];
+    for (j, q) in psi.iter_mut().enumerate().step_by(2) {
+        *q = 0.2 * ((j as f64) * 0.9).sin();
+    }
+    let m0 = Measurement {
+        t: 0.0,
+        head_position: [0.2, 0.146, 0.029],
+        head_axis: [-1.0, 0.0, 0.0],
+        psi,
+    };
+    let c0 = filtered.step(&m0).unwrap();
+    assert_eq!(c0.psi_dot, plain.step(&m0).unwrap().psi_dot);
+    // the robot moves as commanded for one cycle ...
+    let mut m1 = m0;
+    m1.t = 0.2;
+    for (q, r) in m1.psi.iter_mut().zip(&c0.psi_dot) {
+        *q += 0.2 * r;
+    }
+    let c1 = filtered.step(&m1).unwrap();
+    assert_eq!(c1.psi_dot, plain.step(&m1).unwrap().psi_dot);
+    // ... then a measurement is refused, and the robot holds its joints
+    let bad = Measurement {
+        t: 0.4,
+        psi: [f64::NAN; 17],
+        ..m1
+    };
+    assert!(filtered.step(&bad).is_err());
+    let mut m2 = m1;
+    m2.t = 0.6;
+    for (q, r) in m2.psi.iter_mut().zip(&c1.psi_dot) {
+        *q += 0.2 * r; // the cycle after m1 ran c1; after the refusal nothing moved
+    }
+    let expected = plain.step(&m2).unwrap().psi_dot;
+    let c2 = filtered.step(&m2).unwrap().psi_dot;
+    for (g, e) in c2.iter().zip(&expected) {
+        assert!((g - e).abs() < 1e-12, "{c2:?} vs {expected:?}");
+    }
+    // a measurement half a cycle later: the joints moved half a cycle's worth
+    let mut m3 = m2;
+    m3.t = 0.7;
+    for (q, r) in m3.psi.iter_mut().zip(&c2) {
+        *q += 0.1 * r;
+    }
+    let expected = plain.step(&m3).unwrap().psi_dot;
+    let got = filtered.step(&m3).unwrap().psi_dot;
+    for (g, e) in got.iter().zip(&expected) {
+        assert!((g - e).abs() < 1e-12, "{got:?} vs {expected:?}");
+    }
+}
