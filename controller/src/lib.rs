@@ -450,7 +450,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             psi_dot[2 * k] = psi_f[k];
         }
         for k in 1..N {
-            psi_dot[2 * k - 1] = -self.params.k_hold * m.psi[2 * k - 1];
+            psi_dot[2 * k - 1] = self.params.hold_rate(m.psi[2 * k - 1]);
         }
         let mut status = self.blank_status(phase);
         status.w_h = w_h;

@@ -51,6 +51,10 @@ pub struct Params {
     pub joint_filter: f64,
     /// Gain holding the pitch joints of the flat parts at zero \[1/s\].
     pub k_hold: f64,
+    /// Pitch joints of the flat parts within this of zero are left alone
+    /// \[rad\] (0: always held, as the paper). Under encoder noise the hold
+    /// would otherwise move joints that are at zero by the noise.
+    pub hold_deadband: f64,
     /// Damped least squares: damping starts when the smallest singular value
     /// falls below `dls_threshold` and reaches `dls_max_damping` at zero.
     pub dls_threshold: f64,
@@ -89,6 +93,7 @@ impl Params {
             ham_settle_time: 0.0,
             joint_filter: 1.0,
             k_hold: 1.0,
+            hold_deadband: 0.0,
             dls_threshold: 0.02,
             dls_max_damping: 0.05,
         }
@@ -96,6 +101,16 @@ impl Params {
 }
 
 impl Params {
+    /// Rate holding a flat part's pitch joint at zero: `-k_hold psi`, but
+    /// none within `hold_deadband` of zero.
+    pub fn hold_rate(&self, psi: f64) -> f64 {
+        if psi.abs() <= self.hold_deadband {
+            0.0
+        } else {
+            -self.k_hold * (psi - self.hold_deadband * psi.signum())
+        }
+    }
+
     /// Refuse parameters the controller cannot run with.
     pub fn check(&self) -> Result<(), crate::SetupError> {
         let bad = |name: &'static str, reason: &str| {
@@ -124,6 +139,7 @@ impl Params {
             ("k_v", self.k_v),
             ("ham_k_v", self.ham_k_v),
             ("k_hold", self.k_hold),
+            ("hold_deadband", self.hold_deadband),
             ("interpolation_time", self.interpolation_time),
             ("lift_ramp_time", self.lift_ramp_time),
             ("dls_max_damping", self.dls_max_damping),

@@ -183,7 +183,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             psi_dot[2 * k] = psi_f[k]; // yaw joint 2k+1
         }
         for k in 1..d.n_f {
-            psi_dot[2 * k - 1] = -p.k_hold * m.psi[2 * k - 1]; // pitch joint 2k
+            psi_dot[2 * k - 1] = p.hold_rate(m.psi[2 * k - 1]); // pitch joint 2k
         }
         let first_c = 2 * st.i_fe; // 1-based joint number
         for c in 0..d.m_c {
@@ -194,7 +194,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
                 let yaw = 2 * (st.i_re + k) + 1;
                 psi_dot[yaw - 1] = psi_r[k];
                 if k > 0 {
-                    psi_dot[yaw - 2] = -p.k_hold * m.psi[yaw - 2];
+                    psi_dot[yaw - 2] = p.hold_rate(m.psi[yaw - 2]);
                 }
             }
         }

@@ -7,43 +7,70 @@ use snakecross::sim::run::{RunOptions, run};
 use snakecross::sim::scenario::Scenario;
 use std::path::Path;
 
-/// The faults of the table: a name, a size, the fault, and the gain of the
-/// controller's joint-angle observer (1: off).
-pub fn cases() -> Vec<(&'static str, String, Faults, f64)> {
+/// Noise sequences (seeds) each noise case is run with.
+const NOISE_SEQUENCES: u64 = 8;
+
+/// One row pair of the table: a fault, its size, and the controller's
+/// counter-measures (joint-angle observer gain, 1 = off; pitch-hold deadband).
+struct Case {
+    name: &'static str,
+    size: String,
+    faults: Faults,
+    joint_filter: f64,
+    hold_deadband: f64,
+}
+
+impl Case {
+    fn plain(name: &'static str, size: String, faults: Faults) -> Case {
+        Case {
+            name,
+            size,
+            faults,
+            joint_filter: 1.0,
+            hold_deadband: 0.0,
+        }
+    }
+
+    /// Noise is random: such a case runs over several noise sequences.
+    fn sequences(&self) -> u64 {
+        let f = &self.faults;
+        let noisy = f.head_position_noise > 0.0 || f.head_angle_noise > 0.0 || f.joint_noise > 0.0;
+        if noisy { NOISE_SEQUENCES } else { 1 }
+    }
+}
+
+fn cases() -> Vec<Case> {
     let deg = std::f64::consts::PI / 180.0;
-    let mut v = vec![("none", "-".to_string(), Faults::default(), 1.0)];
-    for (p, a, j, filter) in [
-        (0.001, 0.5, 0.5, 1.0),
-        (0.001, 0.5, 0.5, 0.03),
-        (0.002, 1.0, 1.0, 1.0),
-        (0.002, 1.0, 1.0, 0.03),
-    ] {
-        let name = if filter < 1.0 {
-            "noise, joint observer 0.03"
-        } else {
-            "noise: head pose, encoders"
-        };
+    let mut v = vec![Case::plain("none", "-".into(), Faults::default())];
+    for (p, a, j) in [(0.001, 0.5, 0.5), (0.002, 1.0, 1.0)] {
         let faults = Faults {
             head_position_noise: p,
             head_angle_noise: a * deg,
             joint_noise: j * deg,
-            seed: 1,
             ..Faults::default()
         };
-        v.push((
-            name,
-            format!("{} mm, {a} deg; {j} deg", p * 1e3),
-            faults,
-            filter,
-        ));
+        let size = format!("{} mm, {a} deg; {j} deg", p * 1e3);
+        for (name, joint_filter, hold_deadband) in [
+            ("noise: head pose, encoders", 1.0, 0.0),
+            ("noise, joint observer 0.03", 0.03, 0.0),
+            ("noise, observer 0.03, hold deadband 0.005 rad", 0.03, 0.005),
+        ] {
+            v.push(Case {
+                name,
+                size: size.clone(),
+                faults: faults.clone(),
+                joint_filter,
+                hold_deadband,
+            });
+        }
     }
     let delay = Faults {
         delay_cycles: 1,
         ..Faults::default()
     };
-    v.push(("measurement delay", "1 cycle".into(), delay, 1.0));
+    v.push(Case::plain("measurement delay", "1 cycle".into(), delay));
     for (d, a) in [(0.003, 0.2), (0.005, 0.5)] {
-        v.push((
+        v.push(Case::plain(
             "terrain estimate off",
             format!("p_front {} mm, theta_front {a} deg", d * 1e3),
             Faults {
@@ -51,11 +78,10 @@ pub fn cases() -> Vec<(&'static str, String, Faults, f64)> {
                 theta_front_error: [a * deg, -a * deg, a * deg],
                 ..Faults::default()
             },
-            1.0,
         ));
     }
     for (wheel, speed) in [(6, 0.005), (8, 0.01)] {
-        v.push((
+        v.push(Case::plain(
             "wheel slips sideways",
             format!("wheel {wheel}, {} mm/s for 5 s at t = 50 s", speed * 1e3),
             Faults {
@@ -65,10 +91,42 @@ pub fn cases() -> Vec<(&'static str, String, Faults, f64)> {
                 slip_speed: speed,
                 ..Faults::default()
             },
-            1.0,
         ));
     }
     v
+}
+
+/// The worst of each figure over a case's runs, and the median clearance.
+#[derive(Default)]
+struct Outcome {
+    runs: u64,
+    crossed: u64,
+    finite: u64,
+    head_rms: f64,
+    r_distance: f64,
+    r_angle: f64,
+    clearances: Vec<f64>,
+}
+
+impl Outcome {
+    fn clearance(&self) -> String {
+        let mut c = self.clearances.clone();
+        c.sort_by(f64::total_cmp);
+        match c.len() {
+            0 => "-".into(),
+            1 => format!("{:.2} mm", c[0] * 1e3),
+            n => format!("{:.2} mm (median {:.2})", c[0] * 1e3, c[n / 2] * 1e3),
+        }
+    }
+
+    fn count(&self, k: u64) -> String {
+        match (self.runs, k == self.runs) {
+            (1, true) => "yes".into(),
+            (1, false) => "**no**".into(),
+            (n, true) => format!("{n} of {n}"),
+            (n, false) => format!("**{k} of {n}**"),
+        }
+    }
 }
 
 pub fn run_table(root: &Path) -> Result<()> {
@@ -76,34 +134,45 @@ pub fn run_table(root: &Path) -> Result<()> {
         "| fault | size | condition | crosses | head RMS | worst r at a switch | smallest clearance | finite |"
     );
     println!("| --- | --- | --- | --- | --- | --- | --- | --- |");
-    for (name, size, faults, filter) in cases() {
+    for case in cases() {
         for cond in ["condition1", "condition2"] {
-            let mut sc = Scenario::from_file(&root.join(format!("scenarios/{cond}.toml")), root)?;
-            sc.faults = faults.clone();
-            sc.params.joint_filter = filter;
-            let r = run(&sc, RunOptions::default())?;
-            let m = &r.metrics;
-            let (d, a) = m.intervals.iter().fold((0.0f64, 0.0f64), |(d, a), i| {
-                (d.max(i.distance_error), a.max(i.angle_error))
-            });
+            let mut out = Outcome::default();
+            for seed in 1..=case.sequences() {
+                let mut sc =
+                    Scenario::from_file(&root.join(format!("scenarios/{cond}.toml")), root)?;
+                sc.faults = Faults {
+                    seed,
+                    ..case.faults.clone()
+                };
+                sc.params.joint_filter = case.joint_filter;
+                sc.params.hold_deadband = case.hold_deadband;
+                let r = run(&sc, RunOptions::default())?;
+                let m = &r.metrics;
+                out.runs += 1;
+                out.crossed += (m.reached_front_at.is_some() && m.all_on_front_at_end) as u64;
+                out.finite += (m.all_finite && r.ended == "complete") as u64;
+                out.head_rms = out.head_rms.max(m.tracking_rms);
+                for i in &m.intervals {
+                    out.r_distance = out.r_distance.max(i.distance_error);
+                    out.r_angle = out.r_angle.max(i.angle_error);
+                }
+                out.clearances.push(m.min_clearance);
+            }
             println!(
-                "| {name} | {size} | {cond} | {} | {:.2} mm | {:.2} mm, {:.2} deg | {:.2} mm | {} |",
-                if m.reached_front_at.is_some() && m.all_on_front_at_end {
-                    "yes"
-                } else {
-                    "**no**"
-                },
-                m.tracking_rms * 1e3,
-                d * 1e3,
-                a.to_degrees(),
-                m.min_clearance * 1e3,
-                if m.all_finite && r.ended == "complete" {
-                    "yes"
-                } else {
-                    "**no**"
-                },
+                "| {} | {} | {cond} | {} | {:.2} mm | {:.2} mm, {:.2} deg | {} | {} |",
+                case.name,
+                case.size,
+                out.count(out.crossed),
+                out.head_rms * 1e3,
+                out.r_distance * 1e3,
+                out.r_angle.to_degrees(),
+                out.clearance(),
+                out.count(out.finite),
             );
         }
     }
+    println!(
+        "\nNoise rows: {NOISE_SEQUENCES} noise sequences each; the worst figure of them (and the median smallest clearance)."
+    );
     Ok(())
 }

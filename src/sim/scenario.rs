@@ -67,6 +67,8 @@ struct RawController {
     #[serde(default)]
     ham_settle_time: f64,
     k_hold: f64,
+    #[serde(default)]
+    hold_deadband: f64,
     #[serde(default = "one")]
     joint_filter: f64,
     dls_threshold: f64,
@@ -360,6 +362,7 @@ impl Scenario {
         positive("controller.ham_tolerance", c.ham_tolerance[0])?;
         positive("controller.ham_tolerance", c.ham_tolerance[1])?;
         non_negative("controller.k_hold", c.k_hold)?;
+        non_negative("controller.hold_deadband", c.hold_deadband)?;
         positive("controller.dls_threshold", c.dls_threshold)?;
         non_negative("controller.dls_max_damping", c.dls_max_damping)?;
         if raw.simulation.substeps == 0 || raw.simulation.substeps > 1000 {
@@ -421,6 +424,7 @@ impl Scenario {
                 ham_tolerance: c.ham_tolerance,
                 ham_settle_time: c.ham_settle_time,
                 k_hold: c.k_hold,
+                hold_deadband: c.hold_deadband,
                 joint_filter: c.joint_filter,
                 dls_threshold: c.dls_threshold,
                 dls_max_damping: c.dls_max_damping,
