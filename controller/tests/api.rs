@@ -83,3 +83,20 @@ fn a_refused_measurement_means_the_joints_were_held() {
         assert!((g - e).abs() < 1e-12, "{got:?} vs {expected:?}");
     }
 }
+
+/// The pitch hold leaves joints inside the deadband alone and is continuous
+/// at its edge; with no deadband it is the plain `-k_hold psi`.
+#[test]
+fn pitch_hold_with_and_without_deadband() {
+    let plain = controller::Params::condition1();
+    assert_eq!(plain.hold_rate(0.01), -plain.k_hold * 0.01);
+    let p = controller::Params {
+        hold_deadband: 0.005,
+        k_hold: 2.0,
+        ..plain
+    };
+    assert_eq!(p.hold_rate(0.004), 0.0);
+    assert_eq!(p.hold_rate(-0.005), 0.0);
+    assert!((p.hold_rate(0.0051) - -2.0 * 0.0001).abs() < 1e-15);
+    assert!((p.hold_rate(-0.02) - 2.0 * 0.015).abs() < 1e-15);
+}
