@@ -109,6 +109,9 @@ pub struct Controller<R, const N: usize, const NJ: usize, const MC: usize> {
     head: HeadBundle<N, NJ>,
     /// Joint-angle observer: estimate and last command (see `Params::joint_filter`).
     psi_estimate: Option<[f64; NJ]>,
+    /// Measurements the estimate is made of, and the first one's time (NaN before it).
+    psi_samples: u32,
+    first_t: f64,
     last_rates: [f64; NJ],
     /// Time of the last measurement acted on (`-inf` before the first).
     last_t: f64,
@@ -146,6 +149,8 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             bundle: Bundle::zeros(),
             head: HeadBundle::default(),
             psi_estimate: None,
+            psi_samples: 0,
+            first_t: f64::NAN,
             last_rates: [0.0; NJ],
             last_t: f64::NEG_INFINITY,
         })
@@ -239,6 +244,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             cond_a: 0.0,
             speed_limited: false,
             angle_limited: false,
+            warming_up: false,
         }
     }
 
@@ -336,6 +342,16 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         self.check(m)?;
         self.check_ranges(m)?;
         let m = &self.filtered(m);
+        if self.warming_up(m.t) {
+            // the joints are held while the observer averages its first measurements
+            self.last_rates = [0.0; NJ];
+            let mut status = self.blank_status(self.phase());
+            status.warming_up = true;
+            return Ok(Command {
+                psi_dot: [0.0; NJ],
+                status,
+            });
+        }
         let mut cmd = match self.phase {
             PhaseState::Approach { .. } => self.approach(m)?,
             PhaseState::HeadAdaptive { .. } => self.head_adaptive(m)?,
@@ -358,13 +374,29 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
     fn filtered(&mut self, m: &Measurement<NJ>) -> Measurement<NJ> {
         let alpha = self.params.joint_filter;
         let mut out = *m;
+        if self.first_t.is_nan() {
+            self.first_t = m.t;
+        }
         if let Some(predicted) = self.psi_estimate.filter(|_| alpha < 1.0) {
+            // while warming up (joints held) the estimate is the mean of the
+            // measurements so far; after it, the gain is alpha
+            let gain = if self.warming_up(m.t) {
+                (1.0 / (f64::from(self.psi_samples) + 1.0)).max(alpha)
+            } else {
+                alpha
+            };
             for ((q, &p), &measured) in out.psi.iter_mut().zip(&predicted).zip(&m.psi) {
-                *q = p + alpha * (measured - p);
+                *q = p + gain * (measured - p);
             }
         }
+        self.psi_samples = self.psi_samples.saturating_add(1);
         self.psi_estimate = Some(out.psi);
         out
+    }
+
+    /// The first `observer_warm_up` seconds after the first measurement.
+    fn warming_up(&self, t: f64) -> bool {
+        t - self.first_t < self.params.observer_warm_up
     }
 
     /// Speed limit and joint angle limits, both by scaling the whole command

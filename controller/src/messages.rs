@@ -89,6 +89,9 @@ pub struct Status {
     pub speed_limited: bool,
     /// A joint angle limit clipped the command this cycle.
     pub angle_limited: bool,
+    /// The controller holds the joints while its observer averages the
+    /// first measurements (`Params::observer_warm_up`).
+    pub warming_up: bool,
 }
 
 impl Status {

@@ -49,6 +49,9 @@ pub struct Params {
     pub ham_settle_time: f64,
     /// Gain of the joint-angle observer (1: use the encoders as they are).
     pub joint_filter: f64,
+    /// For this long after the first measurement \[s\] the controller holds
+    /// the joints still while the observer averages the measurements (0: none).
+    pub observer_warm_up: f64,
     /// Gain holding the pitch joints of the flat parts at zero \[1/s\].
     pub k_hold: f64,
     /// Pitch joints of the flat parts within this of zero are left alone
@@ -92,6 +95,7 @@ impl Params {
             ham_tolerance: [0.001, 0.5f64.to_radians()],
             ham_settle_time: 0.0,
             joint_filter: 1.0,
+            observer_warm_up: 0.0,
             k_hold: 1.0,
             hold_deadband: 0.0,
             dls_threshold: 0.02,
@@ -140,6 +144,7 @@ impl Params {
             ("ham_k_v", self.ham_k_v),
             ("k_hold", self.k_hold),
             ("hold_deadband", self.hold_deadband),
+            ("observer_warm_up", self.observer_warm_up),
             ("interpolation_time", self.interpolation_time),
             ("lift_ramp_time", self.lift_ramp_time),
             ("dls_max_damping", self.dls_max_damping),

@@ -100,3 +100,41 @@ fn pitch_hold_with_and_without_deadband() {
     assert!((p.hold_rate(0.0051) - -2.0 * 0.0001).abs() < 1e-15);
     assert!((p.hold_rate(-0.02) - 2.0 * 0.015).abs() < 1e-15);
 }
+
+/// During the observer's warm-up the joints are held and the status says so;
+/// after it the controller commands motion.
+#[test]
+fn the_observer_warm_up_holds_the_joints() {
+    use controller::{Measurement, Params, Terrain};
+    let terrain = Terrain {
+        p_front: [0.595, 0.146, 0.097],
+        theta_front: [-0.107, 0.0, 0.0],
+    };
+    let params = Params {
+        joint_filter: 0.1,
+        observer_warm_up: 1.0,
+        ..Params::condition1()
+    };
+    let mut ctl = Controller::<_, 9, 17, 7>::new(Paper::new(), params, terrain).unwrap();
+    let mut psi = [0.0; 17];
+    for (j, q) in psi.iter_mut().enumerate().step_by(2) {
+        *q = 0.2 * ((j as f64) * 0.9).sin();
+    }
+    for k in 0..10 {
+        let m = Measurement {
+            t: 0.2 * k as f64,
+            head_position: [0.2, 0.146, 0.029],
+            head_axis: [-1.0, 0.0, 0.0],
+            psi,
+        };
+        let c = ctl.step(&m).unwrap();
+        if m.t < 1.0 - 1e-9 {
+            assert!(c.status.warming_up, "t = {}", m.t);
+            assert!(c.psi_dot.iter().all(|&r| r == 0.0));
+        } else {
+            assert!(!c.status.warming_up, "t = {}", m.t);
+            assert!(c.psi_dot.iter().any(|&r| r != 0.0));
+            break;
+        }
+    }
+}

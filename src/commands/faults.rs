@@ -18,6 +18,7 @@ struct Case {
     faults: Faults,
     joint_filter: f64,
     hold_deadband: f64,
+    observer_warm_up: f64,
 }
 
 impl Case {
@@ -28,6 +29,7 @@ impl Case {
             faults,
             joint_filter: 1.0,
             hold_deadband: 0.0,
+            observer_warm_up: 0.0,
         }
     }
 
@@ -50,10 +52,21 @@ fn cases() -> Vec<Case> {
             ..Faults::default()
         };
         let size = format!("{} mm, {a} deg; {j} deg", p * 1e3);
-        for (name, joint_filter, hold_deadband) in [
-            ("noise: head pose, encoders", 1.0, 0.0),
-            ("noise, joint observer 0.03", 0.03, 0.0),
-            ("noise, observer 0.03, hold deadband 0.005 rad", 0.03, 0.005),
+        for (name, joint_filter, hold_deadband, observer_warm_up) in [
+            ("noise: head pose, encoders", 1.0, 0.0, 0.0),
+            ("noise, joint observer 0.03", 0.03, 0.0, 0.0),
+            (
+                "noise, observer 0.03, hold deadband 0.005 rad",
+                0.03,
+                0.005,
+                0.0,
+            ),
+            (
+                "noise, observer 0.03, deadband 0.005 rad, 5 s warm-up",
+                0.03,
+                0.005,
+                5.0,
+            ),
         ] {
             v.push(Case {
                 name,
@@ -61,6 +74,7 @@ fn cases() -> Vec<Case> {
                 faults: faults.clone(),
                 joint_filter,
                 hold_deadband,
+                observer_warm_up,
             });
         }
     }
@@ -146,6 +160,7 @@ pub fn run_table(root: &Path) -> Result<()> {
                 };
                 sc.params.joint_filter = case.joint_filter;
                 sc.params.hold_deadband = case.hold_deadband;
+                sc.params.observer_warm_up = case.observer_warm_up;
                 let r = run(&sc, RunOptions::default())?;
                 let m = &r.metrics;
                 out.runs += 1;

@@ -69,6 +69,8 @@ struct RawController {
     k_hold: f64,
     #[serde(default)]
     hold_deadband: f64,
+    #[serde(default)]
+    observer_warm_up: f64,
     #[serde(default = "one")]
     joint_filter: f64,
     dls_threshold: f64,
@@ -363,6 +365,7 @@ impl Scenario {
         positive("controller.ham_tolerance", c.ham_tolerance[1])?;
         non_negative("controller.k_hold", c.k_hold)?;
         non_negative("controller.hold_deadband", c.hold_deadband)?;
+        non_negative("controller.observer_warm_up", c.observer_warm_up)?;
         positive("controller.dls_threshold", c.dls_threshold)?;
         non_negative("controller.dls_max_damping", c.dls_max_damping)?;
         if raw.simulation.substeps == 0 || raw.simulation.substeps > 1000 {
@@ -425,6 +428,7 @@ impl Scenario {
                 ham_settle_time: c.ham_settle_time,
                 k_hold: c.k_hold,
                 hold_deadband: c.hold_deadband,
+                observer_warm_up: c.observer_warm_up,
                 joint_filter: c.joint_filter,
                 dls_threshold: c.dls_threshold,
                 dls_max_damping: c.dls_max_damping,
