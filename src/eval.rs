@@ -1,7 +1,7 @@
 //! The `eval` command: every quantity of one configuration, as JSON, from the
 //! generated code (schema in README "eval").
 
-use anyhow::{Result, anyhow, bail};
+use anyhow::Result;
 use kinematics::interface::RobotVisitor;
 use kinematics::{Bundle, Config, Geometry, HeadBundle, Redundancy, RobotKinematics, State};
 use nalgebra::{Dim, Matrix, RawStorage};
@@ -205,7 +205,6 @@ struct Eval<'a> {
     file: &'a StateFile,
     state_path: String,
     robot_geometry: Geometry,
-    robot_path: String,
 }
 
 impl RobotVisitor for Eval<'_> {
@@ -214,14 +213,6 @@ impl RobotVisitor for Eval<'_> {
         self,
         robot: &R,
     ) -> Result<Value> {
-        if robot.geometry() != &self.robot_geometry {
-            bail!(
-                "{}: the generated code for robot `{}` was made from a different geometry; regenerate it with `{}` and rebuild",
-                self.robot_path,
-                self.robot_geometry.name,
-                codegen::robot::regenerate_command(&self.robot_path)
-            );
-        }
         let config = self.file.config(&self.robot_geometry, &self.state_path)?;
         let state = self.file.state::<NJ>(&self.state_path)?;
         let mut b = Bundle::<N, MC>::zeros();
@@ -242,20 +233,14 @@ pub fn eval(robot: &Path, state: &Path) -> Result<Value> {
     let g = Geometry::from_file(robot)?;
     let file = StateFile::read(state)?;
     let robot_path = robot.display().to_string();
-    let name = g.name.clone();
-    generated::visit(
-        &name,
+    crate::generated_robot::visit(
+        &robot_path,
+        &robot_path,
+        &g,
         Eval {
             file: &file,
             state_path: state.display().to_string(),
-            robot_geometry: g,
-            robot_path: robot_path.clone(),
+            robot_geometry: g.clone(),
         },
-    )
-    .ok_or_else(|| {
-        anyhow!(
-            "{robot_path}: no generated code for robot `{name}`; generate it with `{}` and rebuild",
-            codegen::robot::regenerate_command(&robot_path)
-        )
-    })?
+    )?
 }

@@ -2,5 +2,6 @@
 //! `eval` (generated kinematics as JSON), the simulation and the line protocol.
 
 pub mod eval;
+pub mod generated_robot;
 pub mod protocol;
 pub mod sim;

@@ -10,7 +10,7 @@
 //! them loses nothing: the protocol's commands equal the in-process ones bit
 //! for bit.
 
-use crate::sim::run::{check_generated, visit_robot};
+use crate::sim::run::visit_robot;
 use crate::sim::scenario::Scenario;
 use controller::{Command, Controller, Terrain};
 use kinematics::RobotKinematics;
@@ -377,7 +377,6 @@ pub fn serve_scenario(
             self,
             robot: &R,
         ) -> anyhow::Result<Served> {
-            check_generated(self.sc, robot.geometry())?;
             let ctl =
                 Controller::<_, N, NJ, MC>::new(robot, self.sc.params, self.sc.terrain_estimate())?;
             Ok(serve(&mut Session::new(ctl), self.input, self.output)?)

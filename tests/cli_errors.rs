@@ -33,6 +33,16 @@ fn wrong_files_are_named_with_the_field_and_the_fix() {
     )
     .unwrap();
     let missing_key = missing_key.to_str().unwrap();
+    // the paper robot's name with another wheel radius: its generated code is stale for it
+    let changed = dir.join("changed_paper.toml");
+    std::fs::write(
+        &changed,
+        std::fs::read_to_string(root().join("robots/paper.toml"))
+            .unwrap()
+            .replace("wheel_radius = 0.029", "wheel_radius = 0.03"),
+    )
+    .unwrap();
+    let changed = changed.to_str().unwrap();
     let cases: &[(&[&str], &[&str])] = &[
         (&["run", "nosuch.toml"], &["nosuch.toml: cannot read"]),
         (
@@ -71,6 +81,17 @@ fn wrong_files_are_named_with_the_field_and_the_fix() {
             &["--states must be at least 1"],
         ),
         (&["generate", "nosuch.toml"], &["nosuch.toml: cannot read"]),
+        (
+            &["eval", changed, "states/paper_straddle.json"],
+            &[
+                "the generated code for robot `paper` differs from",
+                "regenerate it with",
+            ],
+        ),
+        (
+            &["bench", changed, "--states", "1"],
+            &["the generated code for robot `paper` differs from"],
+        ),
     ];
     for (args, expected) in cases {
         fails_with(args, expected);

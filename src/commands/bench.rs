@@ -129,13 +129,7 @@ impl RobotVisitor for Timings {
         self,
         robot: &R,
     ) -> Result<()> {
-        let g = robot.geometry().clone();
-        if g != self.geometry {
-            return Err(anyhow!(
-                "the generated code for `{}` is from a different geometry than this file; regenerate it first",
-                g.name
-            ));
-        }
+        let g = self.geometry.clone();
         let ss = states::<NJ>(self.states);
         let methods: [(&str, Box<dyn RobotKinematics<N, NJ, MC>>); 3] = [
             ("num-dual", Box::new(ModelRobot::new(g.clone(), ForwardAd))),
@@ -262,20 +256,15 @@ pub fn run(
         ops.simplified,
         ops.live
     );
-    generated::visit(
-        &g.name.clone(),
+    let file = robot.display().to_string();
+    snakecross::generated_robot::visit(
+        &file,
+        &file,
+        &g,
         Timings {
             states,
             geometry: g.clone(),
             scenario,
         },
-    )
-    .ok_or_else(|| {
-        anyhow!(
-            "{}: no generated code for robot `{}` to time; generate it with `{}` and rebuild",
-            robot.display(),
-            g.name,
-            codegen::robot::regenerate_command(&robot.display().to_string())
-        )
-    })?
+    )?
 }

@@ -4,7 +4,7 @@ use super::log::{LogWriter, Row};
 use super::metrics::{Metrics, measure};
 use super::plant::{Plant, min_clearance};
 use super::scenario::Scenario;
-use anyhow::{Context, Result, anyhow, bail};
+use anyhow::{Context, Result};
 use controller::{Controller, Measurement};
 use kinematics::RobotKinematics;
 use kinematics::frames::FrontPlane;
@@ -43,7 +43,6 @@ impl RobotVisitor for Runner<'_> {
         robot: &R,
     ) -> Result<RunResult> {
         let sc = self.scenario;
-        check_generated(sc, robot.geometry())?;
         let g = &sc.geometry;
         let front = FrontPlane::new(sc.p_front, sc.theta_front);
         let mut plant = Plant::from_scenario(sc);
@@ -170,30 +169,9 @@ impl RobotVisitor for Runner<'_> {
     }
 }
 
-/// Refuse to run `sc` on generated code made from a different robot file.
-pub fn check_generated(sc: &Scenario, generated: &kinematics::Geometry) -> Result<()> {
-    if generated != &sc.geometry {
-        bail!(
-            "{}: the generated code for robot `{}` differs from {}; regenerate with `{}`",
-            sc.file,
-            sc.geometry.name,
-            sc.robot_file,
-            codegen::robot::regenerate_command(&sc.robot_file)
-        );
-    }
-    Ok(())
-}
-
-/// Call `visitor` with the generated robot of scenario `sc`.
+/// Call `visitor` with the generated robot of scenario `sc` (checked against its robot file).
 pub fn visit_robot<V: RobotVisitor>(sc: &Scenario, visitor: V) -> Result<V::Output> {
-    generated::visit(&sc.geometry.name, visitor).ok_or_else(|| {
-        anyhow!(
-            "{}: no generated code for robot `{}`; generate it with `{}` and rebuild",
-            sc.file,
-            sc.geometry.name,
-            codegen::robot::regenerate_command(&sc.robot_file)
-        )
-    })
+    crate::generated_robot::visit(&sc.file, &sc.robot_file, &sc.geometry, visitor)
 }
 
 /// Wheels the control scheme rests on the ground in the phase, `i_fe` and
