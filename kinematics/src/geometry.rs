@@ -268,11 +268,14 @@ fn key_at(text: &str, at: usize) -> Option<String> {
     let line_start = text.get(..at)?.rfind('\n').map_or(0, |i| i + 1);
     let line = text[line_start..].lines().next()?;
     let key = line.split('=').next()?.trim();
-    let is_key = !key.is_empty()
-        && key
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || "_-.\"".contains(c));
-    (is_key && line.contains('=')).then(|| key.to_string())
+    (is_field_name(key) && line.contains('=')).then(|| key.to_string())
+}
+
+/// A (dotted) key, as opposed to a parser's token such as `=` or `]`.
+pub fn is_field_name(s: &str) -> bool {
+    !s.is_empty()
+        && s.chars()
+            .all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c))
 }
 
 /// serde names the field in backquotes: "missing field `x`", "unknown field `y`, expected ...".
@@ -281,11 +284,7 @@ pub fn field_of_message(msg: &str) -> Option<String> {
     let start = msg.find('`')? + 1;
     let len = msg[start..].find('`')?;
     let name = &msg[start..start + len];
-    let identifier = !name.is_empty()
-        && name
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
-    identifier.then(|| name.to_string())
+    is_field_name(name).then(|| name.to_string())
 }
 
 impl fmt::Display for Geometry {

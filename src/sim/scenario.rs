@@ -187,10 +187,7 @@ impl Scenario {
             let from_span = e
                 .span()
                 .and_then(|s| field_path(text, s.start))
-                .filter(|p| {
-                    p.chars()
-                        .all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c))
-                });
+                .filter(|p| kinematics::geometry::is_field_name(p));
             let named = kinematics::geometry::field_of_message(&msg);
             // a missing key is reported with the span of the table that lacks it
             let from_span = if msg.starts_with("missing field") {
