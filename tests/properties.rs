@@ -28,7 +28,12 @@ fn controllers() -> &'static Vec<(Ctl, Row)> {
             theta_front: sc.theta_front,
         };
         let mut out = Vec::new();
-        for phase in ["approach", "head_adaptive", "straddle", "on_front"] {
+        // condition 1 starts the head adaptive motion at once: the approach
+        // is a fresh controller with the head 0.2 m further from the edge
+        let mut start = rows[0].clone();
+        start.head[0] -= 0.2;
+        out.push((Ctl::new(Paper::new(), sc.params, terrain).unwrap(), start));
+        for phase in ["head_adaptive", "straddle", "on_front"] {
             let stop = rows
                 .iter()
                 .rposition(|r| r.phase == phase)

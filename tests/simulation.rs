@@ -270,23 +270,22 @@ fn a_slipping_wheel_is_injected_and_the_crossing_survives_it() {
     assert!(slipped.metrics.all_finite);
 }
 
-/// Issue 5's noise (1 mm / 0.5 deg on the head pose, 0.5 deg on every
-/// encoder), four noise sequences each: with the joint observer both
-/// conditions cross with finite commands. (Before the plant kept wheel pairs
-/// flat on the ground, sequence 2 rolled the nearly straight body over and
-/// dived the head 11 cm into the rear plane.) The body still touches the
-/// terrain by up to a few millimetres (README "Bad input and faults"): issue
-/// 5's "no penetration" is not met yet, and this asserts what is measured.
-#[test]
-fn with_the_joint_observer_both_conditions_cross_under_measurement_noise() {
-    for name in ["condition1", "condition2"] {
-        for seed in 1..=4 {
+/// Smallest clearance of each of `sequences` noise sequences (issue 5's
+/// noise: 1 mm / 0.5 deg on the head pose, 0.5 deg on every encoder) under
+/// the noise counter-measures, with the head height feedback `head_feedback`;
+/// every run must cross with finite commands.
+fn noisy_clearances(name: &str, sequences: u64, head_feedback: f64) -> Vec<f64> {
+    (1..=sequences)
+        .map(|seed| {
             let mut sc = scenario(name, "noise");
             sc.faults.head_position_noise = 0.001;
             sc.faults.head_angle_noise = 0.5f64.to_radians();
             sc.faults.joint_noise = 0.5f64.to_radians();
             sc.faults.seed = seed;
-            sc.params.joint_filter = 0.03;
+            sc.params.joint_filter = 0.02;
+            sc.params.hold_deadband = 0.005;
+            sc.params.observer_warm_up = 5.0;
+            sc.params.head_feedback = head_feedback;
             let r = run(
                 &sc,
                 RunOptions {
@@ -301,11 +300,31 @@ fn with_the_joint_observer_both_conditions_cross_under_measurement_noise() {
                 r.metrics.reached_front_at.is_some() && r.metrics.all_on_front_at_end,
                 "{name}, seed {seed}: did not cross"
             );
-            assert!(
-                r.metrics.min_clearance > -0.006,
-                "{name}, seed {seed}: clearance {} m",
-                r.metrics.min_clearance
-            );
-        }
+            r.metrics.min_clearance
+        })
+        .collect()
+}
+
+fn worst(v: &[f64]) -> f64 {
+    v.iter().copied().fold(f64::INFINITY, f64::min)
+}
+
+/// Under issue 5's noise, eight noise sequences each, both conditions cross
+/// with finite commands. With every counter-measure the worst clearance is
+/// -1.23 mm (condition 1) and -1.00 mm (condition 2), at the project's -1 mm
+/// bar but not inside it on condition 1 (README "Bad input and faults"): the
+/// bound asserted is the measured level, not the bar. The head height
+/// feedback is what brought it there from -2.15 / -2.02 mm: without it the
+/// worst sequence is at least 0.5 mm deeper.
+#[test]
+fn under_measurement_noise_both_conditions_cross_and_the_head_feedback_lifts_the_worst_case() {
+    for name in ["condition1", "condition2"] {
+        let with = noisy_clearances(name, 8, 0.1);
+        let without = noisy_clearances(name, 8, 0.0);
+        assert!(worst(&with) > -0.0015, "{name}: {with:?}");
+        assert!(
+            worst(&with) > worst(&without) + 0.0005,
+            "{name}: with {with:?}, without {without:?}"
+        );
     }
 }

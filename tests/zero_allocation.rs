@@ -38,7 +38,12 @@ static GLOBAL: Counting = Counting;
 #[test]
 fn a_whole_crossing_of_control_steps_allocates_nothing() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let sc = Scenario::from_file(&root.join("scenarios/condition1.toml"), &root).unwrap();
+    let mut sc = Scenario::from_file(&root.join("scenarios/condition1.toml"), &root).unwrap();
+    // every counter-measure to noise on, so that their code runs too
+    sc.params.joint_filter = 0.02;
+    sc.params.hold_deadband = 0.005;
+    sc.params.observer_warm_up = 1.0;
+    sc.params.head_feedback = 0.1;
     // the measurements of a whole run (every phase and switch), recorded first
     let rows = run(&sc, RunOptions::default()).unwrap().rows;
     let measurements: Vec<Measurement<17>> = rows.iter().map(|r| r.measurement()).collect();
@@ -47,9 +52,23 @@ fn a_whole_crossing_of_control_steps_allocates_nothing() {
         theta_front: sc.theta_front,
     };
     let mut ctl = Controller::<_, 9, 17, 7>::new(Paper::new(), sc.params, terrain).unwrap();
+    // condition 1 starts the head adaptive motion at once: a second
+    // controller approaches from 0.2 m further away
+    let mut approaching = ctl.clone();
+    let far: Vec<Measurement<17>> = measurements[..10]
+        .iter()
+        .map(|m| {
+            let mut far = *m;
+            far.head_position[0] -= 0.2;
+            far
+        })
+        .collect();
     let mut phases = std::collections::BTreeSet::new();
-    let mut commands = Vec::with_capacity(measurements.len());
+    let mut commands = Vec::with_capacity(measurements.len() + far.len());
     COUNTING.store(true, Ordering::SeqCst);
+    for m in &far {
+        commands.push(approaching.step(m));
+    }
     for m in &measurements {
         commands.push(ctl.step(m));
     }

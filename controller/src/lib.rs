@@ -45,6 +45,7 @@
 
 pub mod error;
 mod head_adaptive;
+mod head_feedback;
 pub mod messages;
 pub mod params;
 pub mod pinv;
@@ -106,7 +107,11 @@ pub struct Controller<R, const N: usize, const NJ: usize, const MC: usize> {
     rear: FrontPlane<f64>,
     phase: PhaseState,
     bundle: Bundle<N, MC>,
+    /// Scratch evaluations (finite differences of the head feedback).
+    probe: Bundle<N, MC>,
     head: HeadBundle<N, NJ>,
+    /// The chain's error at the head while `i_fe = 1` (see `Params::head_feedback`).
+    head_bias: head_feedback::HeadBias,
     /// Joint-angle observer: estimate and last command (see `Params::joint_filter`).
     psi_estimate: Option<[f64; NJ]>,
     /// Measurements the estimate is made of, and the first one's time (NaN before it).
@@ -147,7 +152,9 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
                 started: false,
             },
             bundle: Bundle::zeros(),
+            probe: Bundle::zeros(),
             head: HeadBundle::default(),
+            head_bias: Default::default(),
             psi_estimate: None,
             psi_samples: 0,
             first_t: f64::NAN,
@@ -216,12 +223,21 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
 
     fn state(&self, w_h: [f64; 3], psi: [f64; NJ], w_r: [f64; 3]) -> State<NJ> {
         State {
+            w_r,
+            ..self.state_at(w_h, psi, self.head_offset())
+        }
+    }
+
+    /// The state with the model's head at `offset` from the front plane (`None`: on it).
+    fn state_at(&self, w_h: [f64; 3], psi: [f64; NJ], offset: Option<[f64; 3]>) -> State<NJ> {
+        let (p_front, theta_front) = self.model_front(w_h, offset);
+        State {
             w_h,
             psi,
-            p_front: self.terrain.p_front,
-            theta_front: self.terrain.theta_front,
+            p_front,
+            theta_front,
             redundancy: self.params.redundancy,
-            w_r,
+            w_r: [0.0; 3],
         }
     }
 

@@ -58,6 +58,11 @@ pub struct Params {
     /// \[rad\] (0: always held, as the paper). Under encoder noise the hold
     /// would otherwise move joints that are at zero by the noise.
     pub hold_deadband: f64,
+    /// Gain of the head feedback while wheel 1 is the only front-plane wheel
+    /// (0: off, as the paper; see the `head_feedback` module): the chain's
+    /// error at the head, estimated from the measured head height and pitch,
+    /// is low-passed with this gain per cycle (the first samples averaged).
+    pub head_feedback: f64,
     /// Damped least squares: damping starts when the smallest singular value
     /// falls below `dls_threshold` and reaches `dls_max_damping` at zero.
     pub dls_threshold: f64,
@@ -98,7 +103,8 @@ impl Params {
             observer_warm_up: 0.0,
             k_hold: 1.0,
             hold_deadband: 0.0,
-            dls_threshold: 0.02,
+            head_feedback: 0.0,
+            dls_threshold: 0.05,
             dls_max_damping: 0.05,
         }
     }
@@ -171,6 +177,9 @@ impl Params {
         }
         if !(self.joint_filter > 0.0 && self.joint_filter <= 1.0) {
             return bad("joint_filter", "must be in (0, 1]");
+        }
+        if !(0.0..=1.0).contains(&self.head_feedback) {
+            return bad("head_feedback", "must be in [0, 1]");
         }
         if !(self.ham_tolerance.iter().all(|t| t.is_finite() && *t > 0.0)) {
             return bad("ham_tolerance", "must be finite and positive");

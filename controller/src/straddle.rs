@@ -102,6 +102,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         let PhaseState::Straddle(st) = self.phase else {
             unreachable!()
         };
+        self.update_head_bias(m, self.config(&st), w_h)?;
         let mut cmd = self.straddle_law(m, &st, w_h)?;
         cmd.status.switched = switched;
         Ok(cmd)

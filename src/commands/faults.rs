@@ -10,15 +10,30 @@ use std::path::Path;
 /// Noise sequences (seeds) each noise case is run with.
 const NOISE_SEQUENCES: u64 = 8;
 
-/// One row pair of the table: a fault, its size, and the controller's
-/// counter-measures (joint-angle observer gain, 1 = off; pitch-hold deadband).
+/// The controller's counter-measures to noise (scenario options; all off
+/// by default): joint-angle observer gain (1 = off), pitch-hold deadband
+/// \[rad\], observer warm-up \[s\], head height feedback gain (0 = off).
+#[derive(Clone, Copy)]
+struct CounterMeasures {
+    joint_filter: f64,
+    hold_deadband: f64,
+    observer_warm_up: f64,
+    head_feedback: f64,
+}
+
+const NO_COUNTER_MEASURES: CounterMeasures = CounterMeasures {
+    joint_filter: 1.0,
+    hold_deadband: 0.0,
+    observer_warm_up: 0.0,
+    head_feedback: 0.0,
+};
+
+/// One row pair of the table: a fault, its size, and the counter-measures.
 struct Case {
     name: &'static str,
     size: String,
     faults: Faults,
-    joint_filter: f64,
-    hold_deadband: f64,
-    observer_warm_up: f64,
+    counter: CounterMeasures,
 }
 
 impl Case {
@@ -27,9 +42,7 @@ impl Case {
             name,
             size,
             faults,
-            joint_filter: 1.0,
-            hold_deadband: 0.0,
-            observer_warm_up: 0.0,
+            counter: NO_COUNTER_MEASURES,
         }
     }
 
@@ -43,6 +56,19 @@ impl Case {
 
 fn cases() -> Vec<Case> {
     let deg = std::f64::consts::PI / 180.0;
+    let observer = CounterMeasures {
+        joint_filter: 0.02,
+        ..NO_COUNTER_MEASURES
+    };
+    let held = CounterMeasures {
+        hold_deadband: 0.005,
+        observer_warm_up: 5.0,
+        ..observer
+    };
+    let all = CounterMeasures {
+        head_feedback: 0.1,
+        ..held
+    };
     let mut v = vec![Case::plain("none", "-".into(), Faults::default())];
     for (p, a, j) in [(0.001, 0.5, 0.5), (0.002, 1.0, 1.0)] {
         let faults = Faults {
@@ -52,29 +78,20 @@ fn cases() -> Vec<Case> {
             ..Faults::default()
         };
         let size = format!("{} mm, {a} deg; {j} deg", p * 1e3);
-        for (name, joint_filter, hold_deadband, observer_warm_up) in [
-            ("noise: head pose, encoders", 1.0, 0.0, 0.0),
-            ("noise, joint observer 0.03", 0.03, 0.0, 0.0),
+        for (name, counter) in [
+            ("noise: head pose, encoders", NO_COUNTER_MEASURES),
+            ("noise, joint observer 0.02", observer),
             (
-                "noise, observer 0.03, hold deadband 0.005 rad",
-                0.03,
-                0.005,
-                0.0,
+                "noise, observer 0.02, hold deadband 0.005 rad, 5 s warm-up",
+                held,
             ),
-            (
-                "noise, observer 0.03, deadband 0.005 rad, 5 s warm-up",
-                0.03,
-                0.005,
-                5.0,
-            ),
+            ("noise, all the above and head height feedback 0.1", all),
         ] {
             v.push(Case {
                 name,
                 size: size.clone(),
                 faults: faults.clone(),
-                joint_filter,
-                hold_deadband,
-                observer_warm_up,
+                counter,
             });
         }
     }
@@ -158,9 +175,11 @@ pub fn run_table(root: &Path) -> Result<()> {
                     seed,
                     ..case.faults.clone()
                 };
-                sc.params.joint_filter = case.joint_filter;
-                sc.params.hold_deadband = case.hold_deadband;
-                sc.params.observer_warm_up = case.observer_warm_up;
+                let c = case.counter;
+                sc.params.joint_filter = c.joint_filter;
+                sc.params.hold_deadband = c.hold_deadband;
+                sc.params.observer_warm_up = c.observer_warm_up;
+                sc.params.head_feedback = c.head_feedback;
                 let r = run(&sc, RunOptions::default())?;
                 let m = &r.metrics;
                 out.runs += 1;

@@ -73,6 +73,8 @@ struct RawController {
     observer_warm_up: f64,
     #[serde(default = "one")]
     joint_filter: f64,
+    #[serde(default)]
+    head_feedback: f64,
     dls_threshold: f64,
     dls_max_damping: f64,
 }
@@ -427,6 +429,7 @@ impl Scenario {
                 hold_deadband: c.hold_deadband,
                 observer_warm_up: c.observer_warm_up,
                 joint_filter: c.joint_filter,
+                head_feedback: c.head_feedback,
                 dls_threshold: c.dls_threshold,
                 dls_max_damping: c.dls_max_damping,
             },

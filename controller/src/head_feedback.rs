@@ -1,0 +1,220 @@
+//! Head feedback while wheel 1 is cantilevered (not in the paper).
+//!
+//! The straddle law (31) evaluates `r` with the head on the front plane: at
+//! height `r_w`, its axis in the plane, as if the front part lay flat on it.
+//! With `i_fe = 1` and wheel 1 still before the edge, nothing holds it there
+//! but the chain from the rear-end wheel: wheel 1 is cantilevered over the
+//! rear plane (about 20 s on the paper's step ups). Driving `r` to `r_d`
+//! then puts the head as far off the plane as the chain's joint-angle
+//! estimate is off, and under encoder noise that is millimetres: the head
+//! link meets the front plane low when it crosses the edge.
+//!
+//! The head pose measurement says how high the head is. The chain's head
+//! offset `delta_chain` is where the estimated joints put the head with the
+//! rear-end wheel resting on the rear plane (`r = [r_w, 0, 0]`), found by one
+//! Newton step; the measured offset is `delta_m`, the head's height above the
+//! front plane less `r_w`. Their difference is the chain's error at the head.
+//! It does not depend on where the head is, only on the errors, so its low
+//! pass adds no lag to the control loop. Its estimate `c` raises the model's
+//! front plane by `c`: driving `r` to `r_d` then puts the real head on the
+//! real plane.
+//!
+//! Only the height is fed back (measured, README "Bad input and faults"):
+//! the head's pitch measurement (0.5 deg of noise) is no better than the
+//! chain's own pitch, and feeding it back made the worst case worse. Once
+//! wheel 1 is over the front plane the estimate is held: a supported wheel's
+//! head offset is the plant's compromise between the contacts, not the
+//! chain's error (fed back there, the estimate wound up on the step down).
+
+use crate::*;
+use kinematics::frames::FrontPlane;
+use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
+
+/// Largest difference accepted \[m\]: beyond it the sample is not a chain
+/// error but a fault, and it is skipped.
+const MAX_SAMPLE: f64 = 0.02;
+
+/// The estimate `c` \[m\] of the chain's height error at the head.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct HeadBias {
+    pub c: f64,
+    samples: u32,
+}
+
+impl HeadBias {
+    /// One update from the chain's head height offset and the measured one,
+    /// with gain `max(1/k, gain)` (the first samples are averaged).
+    pub fn update(&mut self, chain: f64, measured: f64, gain: f64) {
+        let sample = chain - measured;
+        // NaN fails the test too
+        if sample.abs().partial_cmp(&MAX_SAMPLE) != Some(std::cmp::Ordering::Less) {
+            return;
+        }
+        let g = (1.0 / (f64::from(self.samples) + 1.0)).max(gain);
+        self.c += g * (sample - self.c);
+        self.samples = self.samples.saturating_add(1);
+    }
+}
+
+/// The offset `[height - r_w, pitch]` of a head at `head_position` with
+/// (rearward) axis `head_axis` from `front`; the pitch is the axis' angle to it.
+pub(crate) fn head_offset_from(
+    front: &FrontPlane<f64>,
+    head_position: &Vector3<f64>,
+    head_axis: &Vector3<f64>,
+    wheel_radius: f64,
+) -> [f64; 2] {
+    [
+        front.height_of(head_position) - wheel_radius,
+        front.normal().dot(head_axis).clamp(-1.0, 1.0).asin(),
+    ]
+}
+
+/// The front plane moved so that a head at `w_h = [x, y, theta]` on it,
+/// `r_w` above it, sits `offset = [height, pitch, roll]` from `front`:
+/// raised along `n_f` by the height, turned about the head by the pitch (of
+/// its axis to the plane) and the roll (about its axis). Returns
+/// `(p_front, theta_front)` of the moved plane.
+pub(crate) fn offset_plane(
+    front: &FrontPlane<f64>,
+    w_h: [f64; 3],
+    wheel_radius: f64,
+    offset: [f64; 3],
+) -> ([f64; 3], [f64; 3]) {
+    let head = front.point(w_h[0], w_h[1], wheel_radius);
+    let axis = front.rotation * Vector3::new(w_h[2].cos(), w_h[2].sin(), 0.0);
+    let n = front.normal();
+    // turning about axis x n by phi tilts `axis` to `sin(phi)` along n
+    let lateral = Unit::new_normalize(axis.cross(&n));
+    let along = Unit::new_normalize(axis);
+    // roll first: it leaves the axis where it is
+    let turn = Rotation3::from_axis_angle(&lateral, offset[1])
+        * Rotation3::from_axis_angle(&along, offset[2]);
+    let rotation: Matrix3<f64> = turn.matrix() * front.rotation;
+    let origin = head + turn * (front.origin - head) + n * offset[0];
+    let (roll, pitch, yaw) = Rotation3::from_matrix_unchecked(rotation).euler_angles();
+    (origin.into(), [roll, pitch, yaw])
+}
+
+impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>
+    Controller<R, N, NJ, MC>
+{
+    /// The model's head offset `[height, pitch, roll]` from the front plane
+    /// while the feedback is on (straddling with `i_fe = 1`): `[c, 0, 0]`.
+    pub(crate) fn head_offset(&self) -> Option<[f64; 3]> {
+        match self.phase {
+            PhaseState::Straddle(st) if st.i_fe == 1 && self.params.head_feedback > 0.0 => {
+                Some([self.head_bias.c, 0.0, 0.0])
+            }
+            _ => None,
+        }
+    }
+
+    /// `(p_front, theta_front)` of the front plane the model uses.
+    pub(crate) fn model_front(
+        &self,
+        w_h: [f64; 3],
+        offset: Option<[f64; 3]>,
+    ) -> ([f64; 3], [f64; 3]) {
+        match offset {
+            None => (self.terrain.p_front, self.terrain.theta_front),
+            Some(o) => offset_plane(&self.front, w_h, self.geometry.wheel_radius, o),
+        }
+    }
+
+    /// One update of `c` from this cycle's measurement while wheel 1 is
+    /// before the edge, `self.bundle` being evaluated at the present offset;
+    /// then `self.bundle` is evaluated at the new one. `delta_chain` is one
+    /// Newton step on `r(offset) = [r_w, 0, 0]` over the head's height, pitch
+    /// and roll, its Jacobian by finite differences of the offset.
+    pub(crate) fn update_head_bias(
+        &mut self,
+        m: &Measurement<NJ>,
+        config: Config,
+        w_h: [f64; 3],
+    ) -> Result<(), ControlError> {
+        let Some(offset) = self.head_offset() else {
+            return Ok(());
+        };
+        // w_f: wheel 1 in the front plane's coordinates (x_f < 0: before the edge)
+        if self.bundle.dims.r_len != 3 || self.bundle.w_f[0] >= 0.0 {
+            return Ok(());
+        }
+        const STEP: f64 = 1e-6;
+        let r0 = self.bundle.r;
+        let mut jacobian = Matrix3::zeros();
+        for j in 0..3 {
+            let mut o = offset;
+            o[j] += STEP;
+            let s = self.state_at(w_h, m.psi, Some(o));
+            self.robot.evaluate(config, &s, &mut self.probe)?;
+            jacobian.set_column(j, &((self.probe.r - r0) / STEP));
+        }
+        let Some(inverse) = jacobian.try_inverse() else {
+            return Ok(());
+        };
+        let resting = Vector3::new(self.geometry.wheel_radius, 0.0, 0.0);
+        let delta_chain = Vector3::from(offset) + inverse * (resting - r0);
+        let [measured, _] = head_offset_from(
+            &self.front,
+            &Vector3::from(m.head_position),
+            &Vector3::from(m.head_axis),
+            self.geometry.wheel_radius,
+        );
+        self.head_bias
+            .update(delta_chain[0], measured, self.params.head_feedback);
+        let s = self.state(w_h, m.psi, [0.0; 3]);
+        self.robot.evaluate(config, &s, &mut self.bundle)?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The moved plane puts the model's head where the offset says, measured
+    /// on the original plane by `measured_offset`.
+    #[test]
+    fn offset_plane_places_the_head_at_the_offset() {
+        let front = FrontPlane::new([0.595, 0.146, 0.097], [-0.107, 0.03, 0.2]);
+        let (r_w, w_h) = (0.029, [-0.03, 0.02, 2.9]);
+        let offset = [0.004, -0.03, 0.01];
+        let (p, theta) = offset_plane(&front, w_h, r_w, offset);
+        let moved = FrontPlane::new(p, theta);
+        // the model's head on the moved plane
+        let head = moved.point(w_h[0], w_h[1], r_w);
+        let axis = moved.rotation * Vector3::new(w_h[2].cos(), w_h[2].sin(), 0.0);
+        let delta = head_offset_from(&front, &head, &axis, r_w);
+        assert!((delta[0] - offset[0]).abs() < 1e-12, "{delta:?}");
+        assert!((delta[1] - offset[1]).abs() < 1e-12, "{delta:?}");
+        // the head's in-plane position is the same point, shifted along n_f only
+        let on_plane = front.point(w_h[0], w_h[1], r_w) + front.normal() * offset[0];
+        assert!((head - on_plane).norm() < 1e-12);
+        // no offset: the plane itself
+        let (p0, theta0) = offset_plane(&front, w_h, r_w, [0.0; 3]);
+        let same = FrontPlane::new(p0, theta0);
+        assert!((same.rotation - front.rotation).norm() < 1e-12);
+        assert!((same.origin - front.origin).norm() < 1e-12);
+    }
+
+    #[test]
+    fn bias_averages_first_samples_then_low_passes_and_skips_faults() {
+        let mut b = HeadBias::default();
+        b.update(0.002, 0.0, 0.1);
+        assert_eq!(b.c, 0.002);
+        b.update(0.0, 0.0, 0.1);
+        assert!((b.c - 0.001).abs() < 1e-15);
+        let before = b.c;
+        b.update(f64::NAN, 0.0, 0.1);
+        b.update(0.5, 0.0, 0.1);
+        assert_eq!(b.c, before);
+        // once 1/k is below the gain, the gain: c moves by a tenth of the difference
+        for _ in 0..20 {
+            b.update(0.0, 0.0, 0.1);
+        }
+        let c = b.c;
+        b.update(0.01 + c, 0.0, 0.1);
+        assert!((b.c - (c + 0.001)).abs() < 1e-15);
+    }
+}
