@@ -219,6 +219,26 @@ fn bad_scenario_files_name_the_file_the_field_and_the_reason() {
             "simulation.substeps",
             "missing field",
         ),
+        (
+            format!("{good}\n[faults]\nservo_error = 1.5\n"),
+            "faults.servo_error",
+            "within (-1, 1)",
+        ),
+        (
+            format!("{good}\n[faults]\njoint_noise = -0.01\n"),
+            "faults.joint_noise",
+            "not negative",
+        ),
+        (
+            good.replace("# head_feedback = 0.0 ", "head_feedback = 1.5 "),
+            "controller.head_feedback",
+            "[0, 1]",
+        ),
+        (
+            good.replace("# joint_filter = 1.0 ", "joint_filter = 0.0 "),
+            "controller.joint_filter",
+            "(0, 1]",
+        ),
     ];
     for (text, field, reason) in cases {
         let e = Scenario::from_toml(&text, "scenarios/bad.toml", &root()).unwrap_err();
@@ -282,7 +302,7 @@ fn noisy_clearances(name: &str, sequences: u64, head_feedback: f64) -> Vec<f64> 
             sc.faults.head_angle_noise = 0.5f64.to_radians();
             sc.faults.joint_noise = 0.5f64.to_radians();
             sc.faults.seed = seed;
-            sc.params.joint_filter = 0.02;
+            sc.params.joint_filter = 0.005;
             sc.params.hold_deadband = 0.005;
             sc.params.observer_warm_up = 5.0;
             sc.params.head_feedback = head_feedback;
@@ -309,19 +329,20 @@ fn worst(v: &[f64]) -> f64 {
     v.iter().copied().fold(f64::INFINITY, f64::min)
 }
 
-/// Under issue 5's noise, eight noise sequences each, both conditions cross
-/// with finite commands. With every counter-measure the worst clearance is
-/// -1.23 mm (condition 1) and -1.00 mm (condition 2), at the project's -1 mm
-/// bar but not inside it on condition 1 (README "Bad input and faults"): the
-/// bound asserted is the measured level, not the bar. The head height
-/// feedback is what brought it there from -2.15 / -2.02 mm: without it the
-/// worst sequence is at least 0.5 mm deeper.
+/// Issue 5's bar: under its noise, eight noise sequences each, both paper
+/// conditions cross with finite commands and nothing goes more than 1 mm
+/// into the terrain, with every counter-measure on (observer 0.005, pitch-hold
+/// deadband, 5 s warm-up, head height feedback 0.1). Measured: worst -0.80 mm
+/// (condition 1) and -0.82 mm (condition 2); over 16 sequences -0.80 / -0.92
+/// (README "Bad input and faults"). The head height feedback is what holds
+/// the cantilevered head up: without it the worst sequence is -2.32 / -3.19 mm,
+/// and the test asks for at least 0.5 mm of that gain.
 #[test]
-fn under_measurement_noise_both_conditions_cross_and_the_head_feedback_lifts_the_worst_case() {
+fn under_measurement_noise_both_conditions_cross_without_penetration() {
     for name in ["condition1", "condition2"] {
         let with = noisy_clearances(name, 8, 0.1);
         let without = noisy_clearances(name, 8, 0.0);
-        assert!(worst(&with) > -0.0015, "{name}: {with:?}");
+        assert!(worst(&with) > -0.001, "{name}: {with:?}");
         assert!(
             worst(&with) > worst(&without) + 0.0005,
             "{name}: with {with:?}, without {without:?}"

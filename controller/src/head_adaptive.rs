@@ -72,7 +72,6 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
                 psi_ramp: Ramp::new([0.0], [0.0], m.t, 0.0),
                 lift_since: m.t,
             };
-            self.head_bias = Default::default();
             self.phase = PhaseState::Straddle(straddle);
             self.restart_r_ramp(m, w_h)?;
             let mut cmd = self.straddle(m)?;

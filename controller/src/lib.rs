@@ -527,6 +527,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             self.robot
                 .evaluate(Config::Straddle { i_fe: n_h, n_c: 2 }, &s, &mut b)?;
             let w_r = [b.w_f[0], b.w_f[1], b.w_f[2]];
+            self.head_bias = Default::default();
             self.phase = PhaseState::HeadAdaptive {
                 w_r,
                 ramp: Ramp::new([0.0; 3], [0.0; 3], m.t, 0.0),

@@ -8,7 +8,7 @@ use snakecross::sim::scenario::Scenario;
 use std::path::Path;
 
 /// Noise sequences (seeds) each noise case is run with.
-const NOISE_SEQUENCES: u64 = 8;
+const NOISE_SEQUENCES: u64 = 16;
 
 /// The controller's counter-measures to noise (scenario options; all off
 /// by default): joint-angle observer gain (1 = off), pitch-hold deadband
@@ -57,7 +57,7 @@ impl Case {
 fn cases() -> Vec<Case> {
     let deg = std::f64::consts::PI / 180.0;
     let observer = CounterMeasures {
-        joint_filter: 0.02,
+        joint_filter: 0.005,
         ..NO_COUNTER_MEASURES
     };
     let held = CounterMeasures {
@@ -80,9 +80,9 @@ fn cases() -> Vec<Case> {
         let size = format!("{} mm, {a} deg; {j} deg", p * 1e3);
         for (name, counter) in [
             ("noise: head pose, encoders", NO_COUNTER_MEASURES),
-            ("noise, joint observer 0.02", observer),
+            ("noise, joint observer 0.005", observer),
             (
-                "noise, observer 0.02, hold deadband 0.005 rad, 5 s warm-up",
+                "noise, observer 0.005, hold deadband 0.005 rad, 5 s warm-up",
                 held,
             ),
             ("noise, all the above and head height feedback 0.1", all),
@@ -94,6 +94,29 @@ fn cases() -> Vec<Case> {
                 counter,
             });
         }
+    }
+    for servo_error in [0.02, -0.02] {
+        let size = format!("{:+} %", servo_error * 100.0);
+        let servo = Faults {
+            servo_error,
+            ..Faults::default()
+        };
+        v.push(Case::plain(
+            "servos off their command",
+            size.clone(),
+            servo.clone(),
+        ));
+        v.push(Case {
+            name: "servos off, noise 1 mm, 0.5 deg; 0.5 deg, all counter-measures",
+            size,
+            faults: Faults {
+                head_position_noise: 0.001,
+                head_angle_noise: 0.5 * deg,
+                joint_noise: 0.5 * deg,
+                ..servo
+            },
+            counter: all,
+        });
     }
     let delay = Faults {
         delay_cycles: 1,

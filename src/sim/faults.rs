@@ -1,6 +1,6 @@
 //! Faults the simulation can inject (a scenario's optional `[faults]` table):
 //! measurement noise, a one-cycle measurement delay, a wrong terrain estimate,
-//! and a wheel that slips for a while.
+//! a wheel that slips for a while, and servos that do not move exactly as commanded.
 
 use serde::Deserialize;
 
@@ -17,6 +17,10 @@ pub struct Faults {
     /// Standard deviation of the noise on every joint encoder \[rad\].
     #[serde(default)]
     pub joint_noise: f64,
+    /// The servos' rate error: every joint moves at `1 + servo_error` times
+    /// its commanded rate (0.02: 2 % fast).
+    #[serde(default)]
+    pub servo_error: f64,
     /// The controller sees the measurement of this many cycles ago.
     #[serde(default)]
     pub delay_cycles: usize,

@@ -103,7 +103,12 @@ impl RobotVisitor for Runner<'_> {
                 .slip(f.slip_wheel, t)
                 .filter(|_| f.slip_wheel > 0)
                 .map(|v| (f.slip_wheel, v));
-            let report = plant.advance_with_slip(&cmd.psi_dot, dt, sc.substeps, &support, slip);
+            // the servos: each joint moves at (1 + servo_error) times its command
+            let mut moved = cmd.psi_dot;
+            for rate in moved.iter_mut() {
+                *rate *= 1.0 + f.servo_error;
+            }
+            let report = plant.advance_with_slip(&moved, dt, sc.substeps, &support, slip);
             let st = cmd.status;
             let mut r1 = [0.0; 9];
             for (k, x) in r1.iter_mut().enumerate() {

@@ -365,6 +365,18 @@ impl Scenario {
         non_negative("controller.k_hold", c.k_hold)?;
         non_negative("controller.hold_deadband", c.hold_deadband)?;
         non_negative("controller.observer_warm_up", c.observer_warm_up)?;
+        if !(c.joint_filter > 0.0 && c.joint_filter <= 1.0) {
+            return Err(err(
+                "controller.joint_filter",
+                format!("must be in (0, 1], found {}", c.joint_filter),
+            ));
+        }
+        if !(0.0..=1.0).contains(&c.head_feedback) {
+            return Err(err(
+                "controller.head_feedback",
+                format!("must be in [0, 1], found {}", c.head_feedback),
+            ));
+        }
         positive("controller.dls_threshold", c.dls_threshold)?;
         non_negative("controller.dls_max_damping", c.dls_max_damping)?;
         if raw.simulation.substeps == 0 || raw.simulation.substeps > 1000 {
@@ -381,6 +393,21 @@ impl Scenario {
             "simulation.wheel_half_track",
             raw.simulation.wheel_half_track,
         )?;
+        let f = &raw.faults;
+        non_negative("faults.head_position_noise", f.head_position_noise)?;
+        non_negative("faults.head_angle_noise", f.head_angle_noise)?;
+        non_negative("faults.joint_noise", f.joint_noise)?;
+        finite("faults.p_front_error", &f.p_front_error)?;
+        finite("faults.theta_front_error", &f.theta_front_error)?;
+        finite("faults.slip_start", &[f.slip_start])?;
+        non_negative("faults.slip_duration", f.slip_duration)?;
+        finite("faults.slip_speed", &[f.slip_speed])?;
+        if !(f.servo_error.is_finite() && f.servo_error.abs() < 1.0) {
+            return Err(err(
+                "faults.servo_error",
+                format!("must be finite and within (-1, 1), found {}", f.servo_error),
+            ));
+        }
         let name = Path::new(file)
             .file_stem()
             .and_then(|s| s.to_str())
