@@ -163,8 +163,13 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
     }
 
     /// `delta_chain` by one Newton step on `r(offset) = [r_w, 0, 0]` over the
-    /// head's height, pitch and roll (its Jacobian by finite differences of
-    /// the offset, `self.bundle` holding `r(offset)`), and the update of `c`.
+    /// head's height, pitch and roll, and the update of `c`. `self.bundle`
+    /// holds `r(offset)`. The Jacobian is by forward differences of the
+    /// offset: the generated code differentiates with respect to the joints
+    /// and the in-plane head pose, and a frame moved out of the plane is not
+    /// among its inputs. Its relative error (about 1e-6 on an exactly
+    /// evaluated smooth `r`) is far below the millimetre the estimate is for;
+    /// the cost is three more evaluations a cycle while the feedback runs.
     fn sample_head_bias(
         &mut self,
         m: &Measurement<NJ>,
