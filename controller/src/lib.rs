@@ -261,6 +261,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             speed_limited: false,
             angle_limited: false,
             warming_up: false,
+            head_bias: 0.0,
         }
     }
 

@@ -92,6 +92,10 @@ pub struct Status {
     /// The controller holds the joints while its observer averages the
     /// first measurements (`Params::observer_warm_up`).
     pub warming_up: bool,
+    /// The head feedback's estimate of the chain's height error at the head
+    /// \[m\]: the model's front plane is raised by it (`Params::head_feedback`;
+    /// 0 while the feedback is off).
+    pub head_bias: f64,
 }
 
 impl Status {

@@ -58,10 +58,12 @@ pub struct Params {
     /// \[rad\] (0: always held, as the paper). Under encoder noise the hold
     /// would otherwise move joints that are at zero by the noise.
     pub hold_deadband: f64,
-    /// Gain of the head feedback while wheel 1 is the only front-plane wheel
-    /// (0: off, as the paper; see the `head_feedback` module): the chain's
-    /// error at the head, estimated from the measured head height and pitch,
-    /// is low-passed with this gain per cycle (the first samples averaged).
+    /// Gain of the head height feedback (0: off, as the paper; README "Bad
+    /// input and faults"): while wheel 1 is cantilevered before the edge, the
+    /// chain's height error at the head, the difference between where the
+    /// estimated joints put the head and the measured head height, is
+    /// low-passed with this gain per cycle (the first samples averaged with a
+    /// prior of zero) and raises the model's front plane until `i_fe = 2`.
     pub head_feedback: f64,
     /// Damped least squares: damping starts when the smallest singular value
     /// falls below `dls_threshold` and reaches `dls_max_damping` at zero.

@@ -210,6 +210,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         status.r_len = d.r_len;
         status.sigma_min = pinv.sigma_min;
         status.damping = pinv.damping;
+        status.head_bias = self.head_offset().map_or(0.0, |o| o[0]);
         let a2je1 = b.a2 * b.je1;
         let gram: Matrix3<f64> = b.a1.transpose() * b.a1 + a2je1.transpose() * a2je1;
         status.cond_a = condition_from_gram(&gram);

@@ -37,6 +37,8 @@ pub struct Row {
     pub angle_limited: bool,
     pub joint_stop: bool,
     pub degraded: bool,
+    /// The head feedback's estimate \[m\] (`controller::Status::head_bias`).
+    pub head_bias: f64,
 }
 
 impl Row {
@@ -108,6 +110,7 @@ pub fn header(joints: usize) -> Vec<String> {
             "angle_limited",
             "joint_stop",
             "degraded",
+            "head_bias_m",
         ]
         .map(String::from),
     );
@@ -158,6 +161,7 @@ impl Row {
             ]
             .map(String::from),
         );
+        f.extend(nums(&[self.head_bias]));
         f.join(",")
     }
 
@@ -212,6 +216,7 @@ impl Row {
             angle_limited: flag(k + 8),
             joint_stop: flag(k + 9),
             degraded: flag(k + 10),
+            head_bias: num(k + 11)?,
         })
     }
 }

@@ -147,6 +147,7 @@ impl RobotVisitor for Runner<'_> {
                 angle_limited: st.angle_limited,
                 joint_stop: report.joint_stop,
                 degraded: st.degraded(),
+                head_bias: st.head_bias,
             };
             if let Some(w) = writer.as_mut() {
                 w.write(&row)?;
