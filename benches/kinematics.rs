@@ -129,6 +129,7 @@ fn control_step<R: RobotKinematics<N, NJ, MC>>(
     robot: R,
     sc: &Scenario,
     rows: &[Row],
+    i_fe: usize,
 ) {
     // replay the run up to the middle of the crossing, then time the cycles after it
     let terrain = Terrain {
@@ -136,10 +137,10 @@ fn control_step<R: RobotKinematics<N, NJ, MC>>(
         theta_front: sc.theta_front,
     };
     let mut ctl = Controller::<&R, N, NJ, MC>::new(&robot, sc.params, terrain).unwrap();
-    // two seconds into the straddle interval with i_fe = 3, well away from a switch
+    // two seconds into the straddle interval with this i_fe, well away from a switch
     let start = rows
         .iter()
-        .position(|r| r.phase == "straddle" && r.i_fe == 3)
+        .position(|r| r.phase == "straddle" && r.i_fe == i_fe)
         .unwrap()
         + 10;
     for r in &rows[..start] {
@@ -168,13 +169,14 @@ fn benches(c: &mut Criterion) {
     bundle_benches(c, &sc, &rows);
     head_benches(c, &sc, &rows);
     let g = generated::paper::geometry();
-    control_step(c, "generated", Paper::new(), &sc, &rows);
+    control_step(c, "generated", Paper::new(), &sc, &rows, 3);
     control_step(
         c,
         "num-dual",
         ModelRobot::new(g.clone(), ForwardAd),
         &sc,
         &rows,
+        3,
     );
     control_step(
         c,
@@ -182,6 +184,25 @@ fn benches(c: &mut Criterion) {
         ModelRobot::new(g, FiniteDifference::CENTRAL),
         &sc,
         &rows,
+        3,
+    );
+    // while wheel 1 is cantilevered (i_fe = 1), without and with the noise
+    // counter-measures (the head height feedback evaluates the kinematics
+    // four more times a cycle there)
+    control_step(c, "generated, i_fe = 1", Paper::new(), &sc, &rows, 1);
+    let mut guarded = sc.clone();
+    guarded.params.joint_filter = 0.005;
+    guarded.params.observer_warm_up = 5.0;
+    guarded.params.hold_deadband = 0.005;
+    guarded.params.head_feedback = 0.1;
+    let guarded_rows = run(&guarded, RunOptions::default()).unwrap().rows;
+    control_step(
+        c,
+        "generated, i_fe = 1, every counter-measure",
+        Paper::new(),
+        &guarded,
+        &guarded_rows,
+        1,
     );
 }
 
