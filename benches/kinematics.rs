@@ -191,10 +191,7 @@ fn benches(c: &mut Criterion) {
     // four more times a cycle there)
     control_step(c, "generated, i_fe = 1", Paper::new(), &sc, &rows, 1);
     let mut guarded = sc.clone();
-    guarded.params.joint_filter = 0.005;
-    guarded.params.observer_warm_up = 5.0;
-    guarded.params.hold_deadband = 0.005;
-    guarded.params.head_feedback = 0.1;
+    guarded.params = guarded.params.with_noise_counter_measures();
     let guarded_rows = run(&guarded, RunOptions::default()).unwrap().rows;
     control_step(
         c,

@@ -5,6 +5,7 @@
 //! adaptive motion, r within 1 mm and 0.5 degree before every switch, body
 //! clearance above -1 mm, no joint beyond psi_lim, finite outputs.
 
+use controller::Params;
 use kinematics::frames::FrontPlane;
 use snakecross::sim::log::{END_MARK, read};
 use snakecross::sim::metrics::measure;
@@ -302,10 +303,10 @@ fn noisy_clearances(name: &str, sequences: u64, head_feedback: f64) -> Vec<f64> 
             sc.faults.head_angle_noise = 0.5f64.to_radians();
             sc.faults.joint_noise = 0.5f64.to_radians();
             sc.faults.seed = seed;
-            sc.params.joint_filter = 0.005;
-            sc.params.hold_deadband = 0.005;
-            sc.params.observer_warm_up = 5.0;
-            sc.params.head_feedback = head_feedback;
+            sc.params = Params {
+                head_feedback,
+                ..sc.params.with_noise_counter_measures()
+            };
             let r = run(
                 &sc,
                 RunOptions {

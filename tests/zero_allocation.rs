@@ -1,7 +1,7 @@
 //! A control step allocates nothing on the heap: a counting global allocator
 //! watches thousands of steps of a whole crossing of condition 1.
 
-use controller::{Controller, Measurement, Terrain};
+use controller::{Controller, Measurement, Params, Terrain};
 use generated::Paper;
 use snakecross::sim::run::{RunOptions, run};
 use snakecross::sim::scenario::Scenario;
@@ -40,10 +40,11 @@ fn a_whole_crossing_of_control_steps_allocates_nothing() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let mut sc = Scenario::from_file(&root.join("scenarios/condition1.toml"), &root).unwrap();
     // every counter-measure to noise on, so that their code runs too
-    sc.params.joint_filter = 0.02;
-    sc.params.hold_deadband = 0.005;
-    sc.params.observer_warm_up = 1.0;
-    sc.params.head_feedback = 0.1;
+    sc.params = Params {
+        // a shorter warm-up, so that the approach below runs its law too
+        observer_warm_up: 1.0,
+        ..sc.params.with_noise_counter_measures()
+    };
     // the measurements of a whole run (every phase and switch), recorded first
     let rows = run(&sc, RunOptions::default()).unwrap().rows;
     let measurements: Vec<Measurement<17>> = rows.iter().map(|r| r.measurement()).collect();

@@ -65,20 +65,6 @@ impl HeadBias {
     }
 }
 
-/// The offset `[height - r_w, pitch]` of a head at `head_position` with
-/// (rearward) axis `head_axis` from `front`; the pitch is the axis' angle to it.
-pub(crate) fn head_offset_from(
-    front: &FrontPlane<f64>,
-    head_position: &Vector3<f64>,
-    head_axis: &Vector3<f64>,
-    wheel_radius: f64,
-) -> [f64; 2] {
-    [
-        front.height_of(head_position) - wheel_radius,
-        front.normal().dot(head_axis).clamp(-1.0, 1.0).asin(),
-    ]
-}
-
 /// The front plane moved so that a head at `w_h = [x, y, theta]` on it,
 /// `r_w` above it, sits `offset = [height, pitch, roll]` from `front`:
 /// raised along `n_f` by the height, turned about the head by the pitch (of
@@ -153,13 +139,9 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         Ok(())
     }
 
-    fn measured_head_offset(&self, m: &Measurement<NJ>) -> [f64; 2] {
-        head_offset_from(
-            &self.front,
-            &Vector3::from(m.head_position),
-            &Vector3::from(m.head_axis),
-            self.geometry.wheel_radius,
-        )
+    /// `delta_m`: the measured head's height above the front plane, less `r_w`.
+    fn measured_head_height(&self, m: &Measurement<NJ>) -> f64 {
+        self.front.height_of(&Vector3::from(m.head_position)) - self.geometry.wheel_radius
     }
 
     /// `delta_chain` by one Newton step on `r(offset) = [r_w, 0, 0]` over the
@@ -192,7 +174,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         };
         let resting = Vector3::new(self.geometry.wheel_radius, 0.0, 0.0);
         let delta_chain = Vector3::from(offset) + inverse * (resting - r0);
-        let [measured, _] = self.measured_head_offset(m);
+        let measured = self.measured_head_height(m);
         self.head_bias
             .update(delta_chain[0], measured, self.params.head_feedback);
         Ok(())
@@ -204,7 +186,7 @@ mod tests {
     use super::*;
 
     /// The moved plane puts the model's head where the offset says, measured
-    /// on the original plane by `measured_offset`.
+    /// on the original plane: its height less `r_w`, and its axis' angle to it.
     #[test]
     fn offset_plane_places_the_head_at_the_offset() {
         let front = FrontPlane::new([0.595, 0.146, 0.097], [-0.107, 0.03, 0.2]);
@@ -215,9 +197,10 @@ mod tests {
         // the model's head on the moved plane
         let head = moved.point(w_h[0], w_h[1], r_w);
         let axis = moved.rotation * Vector3::new(w_h[2].cos(), w_h[2].sin(), 0.0);
-        let delta = head_offset_from(&front, &head, &axis, r_w);
-        assert!((delta[0] - offset[0]).abs() < 1e-12, "{delta:?}");
-        assert!((delta[1] - offset[1]).abs() < 1e-12, "{delta:?}");
+        let height = front.height_of(&head) - r_w;
+        let pitch = front.normal().dot(&axis).asin();
+        assert!((height - offset[0]).abs() < 1e-12, "{height}");
+        assert!((pitch - offset[1]).abs() < 1e-12, "{pitch}");
         // the head's in-plane position is the same point, shifted along n_f only
         let on_plane = front.point(w_h[0], w_h[1], r_w) + front.normal() * offset[0];
         assert!((head - on_plane).norm() < 1e-12);

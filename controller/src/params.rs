@@ -113,6 +113,21 @@ impl Params {
 }
 
 impl Params {
+    /// These parameters with the noise counter-measures on, at the values
+    /// measured for the paper's robot under 1 mm / 0.5 deg head pose and
+    /// 0.5 deg encoder noise (README "Bad input and faults"): joint-angle
+    /// observer 0.005, 5 s warm-up, pitch-hold deadband 0.005 rad, head
+    /// height feedback 0.1.
+    pub fn with_noise_counter_measures(self) -> Params {
+        Params {
+            joint_filter: 0.005,
+            observer_warm_up: 5.0,
+            hold_deadband: 0.005,
+            head_feedback: 0.1,
+            ..self
+        }
+    }
+
     /// Rate holding a flat part's pitch joint at zero: `-k_hold psi`, but
     /// none within `hold_deadband` of zero.
     pub fn hold_rate(&self, psi: f64) -> f64 {

@@ -2,6 +2,7 @@
 //! the README's fault table.
 
 use anyhow::Result;
+use controller::Params;
 use snakecross::sim::faults::Faults;
 use snakecross::sim::run::{RunOptions, run};
 use snakecross::sim::scenario::Scenario;
@@ -11,22 +12,28 @@ use std::path::Path;
 const NOISE_SEQUENCES: u64 = 16;
 
 /// The controller's counter-measures to noise (scenario options; all off
-/// by default): joint-angle observer gain (1 = off), pitch-hold deadband
-/// \[rad\], observer warm-up \[s\], head height feedback gain (0 = off).
-#[derive(Clone, Copy)]
-struct CounterMeasures {
-    joint_filter: f64,
-    hold_deadband: f64,
-    observer_warm_up: f64,
-    head_feedback: f64,
+/// by default), as a change of the scenario's parameters.
+type CounterMeasures = fn(Params) -> Params;
+
+fn no_counter_measures(p: Params) -> Params {
+    p
 }
 
-const NO_COUNTER_MEASURES: CounterMeasures = CounterMeasures {
-    joint_filter: 1.0,
-    hold_deadband: 0.0,
-    observer_warm_up: 0.0,
-    head_feedback: 0.0,
-};
+/// The joint-angle observer alone.
+fn observer(p: Params) -> Params {
+    Params {
+        joint_filter: Params::with_noise_counter_measures(p).joint_filter,
+        ..p
+    }
+}
+
+/// The observer, its warm-up and the pitch-hold deadband: all but the head feedback.
+fn held(p: Params) -> Params {
+    Params {
+        head_feedback: p.head_feedback,
+        ..Params::with_noise_counter_measures(p)
+    }
+}
 
 /// One row pair of the table: a fault, its size, and the counter-measures.
 struct Case {
@@ -42,7 +49,7 @@ impl Case {
             name,
             size,
             faults,
-            counter: NO_COUNTER_MEASURES,
+            counter: no_counter_measures,
         }
     }
 
@@ -56,19 +63,7 @@ impl Case {
 
 fn cases() -> Vec<Case> {
     let deg = std::f64::consts::PI / 180.0;
-    let observer = CounterMeasures {
-        joint_filter: 0.005,
-        ..NO_COUNTER_MEASURES
-    };
-    let held = CounterMeasures {
-        hold_deadband: 0.005,
-        observer_warm_up: 5.0,
-        ..observer
-    };
-    let all = CounterMeasures {
-        head_feedback: 0.1,
-        ..held
-    };
+    let all: CounterMeasures = Params::with_noise_counter_measures;
     let mut v = vec![Case::plain("none", "-".into(), Faults::default())];
     for (p, a, j) in [(0.001, 0.5, 0.5), (0.002, 1.0, 1.0)] {
         let faults = Faults {
@@ -79,7 +74,10 @@ fn cases() -> Vec<Case> {
         };
         let size = format!("{} mm, {a} deg; {j} deg", p * 1e3);
         for (name, counter) in [
-            ("noise: head pose, encoders", NO_COUNTER_MEASURES),
+            (
+                "noise: head pose, encoders",
+                no_counter_measures as CounterMeasures,
+            ),
             ("noise, joint observer 0.005", observer),
             (
                 "noise, observer 0.005, hold deadband 0.005 rad, 5 s warm-up",
@@ -198,11 +196,7 @@ pub fn run_table(root: &Path) -> Result<()> {
                     seed,
                     ..case.faults.clone()
                 };
-                let c = case.counter;
-                sc.params.joint_filter = c.joint_filter;
-                sc.params.hold_deadband = c.hold_deadband;
-                sc.params.observer_warm_up = c.observer_warm_up;
-                sc.params.head_feedback = c.head_feedback;
+                sc.params = (case.counter)(sc.params);
                 let r = run(&sc, RunOptions::default())?;
                 let m = &r.metrics;
                 out.runs += 1;

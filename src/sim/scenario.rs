@@ -365,18 +365,6 @@ impl Scenario {
         non_negative("controller.k_hold", c.k_hold)?;
         non_negative("controller.hold_deadband", c.hold_deadband)?;
         non_negative("controller.observer_warm_up", c.observer_warm_up)?;
-        if !(c.joint_filter > 0.0 && c.joint_filter <= 1.0) {
-            return Err(err(
-                "controller.joint_filter",
-                format!("must be in (0, 1], found {}", c.joint_filter),
-            ));
-        }
-        if !(0.0..=1.0).contains(&c.head_feedback) {
-            return Err(err(
-                "controller.head_feedback",
-                format!("must be in [0, 1], found {}", c.head_feedback),
-            ));
-        }
         positive("controller.dls_threshold", c.dls_threshold)?;
         non_negative("controller.dls_max_damping", c.dls_max_damping)?;
         if raw.simulation.substeps == 0 || raw.simulation.substeps > 1000 {
@@ -408,6 +396,48 @@ impl Scenario {
                 format!("must be finite and within (-1, 1), found {}", f.servo_error),
             ));
         }
+        let params = Params {
+            dt: c.dt,
+            k_p: c.k_p,
+            k_c: c.k_c,
+            k_v: c.k_v,
+            redundancy: Redundancy {
+                d_d: c.d_d,
+                d_r: c.d_r,
+                g1: c.g1,
+                g2: c.g2,
+            },
+            n_c_min: c.n_c_min,
+            n_c_max: c.n_c_max,
+            eps_d: c.eps_d,
+            eps_psi: c.eps_psi,
+            v_p: c.v_p,
+            amplitude: c.amplitude,
+            period: c.period,
+            theta_hd: c.theta_hd,
+            approach_phase: raw.initial.wave_phase.unwrap_or(0.0),
+            interpolation_time: c.interpolation_time,
+            lift_ramp_time: c.lift_ramp_time,
+            ham_start_distance: c.ham_start_distance,
+            ham_k_v: c.ham_k_v,
+            ham_speed: c.ham_speed,
+            ham_tolerance: c.ham_tolerance,
+            ham_settle_time: c.ham_settle_time,
+            k_hold: c.k_hold,
+            hold_deadband: c.hold_deadband,
+            observer_warm_up: c.observer_warm_up,
+            joint_filter: c.joint_filter,
+            head_feedback: c.head_feedback,
+            dls_threshold: c.dls_threshold,
+            dls_max_damping: c.dls_max_damping,
+        };
+        // the controller's own parameter checks, named as the file's fields
+        params.check().map_err(|e| match e {
+            controller::SetupError::Parameter { name, reason } => {
+                err(&format!("controller.{name}"), reason)
+            }
+            other => err("controller", other.to_string()),
+        })?;
         let name = Path::new(file)
             .file_stem()
             .and_then(|s| s.to_str())
@@ -425,41 +455,7 @@ impl Scenario {
             head: raw.initial.head,
             heading: raw.initial.heading,
             psi,
-            params: Params {
-                dt: c.dt,
-                k_p: c.k_p,
-                k_c: c.k_c,
-                k_v: c.k_v,
-                redundancy: Redundancy {
-                    d_d: c.d_d,
-                    d_r: c.d_r,
-                    g1: c.g1,
-                    g2: c.g2,
-                },
-                n_c_min: c.n_c_min,
-                n_c_max: c.n_c_max,
-                eps_d: c.eps_d,
-                eps_psi: c.eps_psi,
-                v_p: c.v_p,
-                amplitude: c.amplitude,
-                period: c.period,
-                theta_hd: c.theta_hd,
-                approach_phase: raw.initial.wave_phase.unwrap_or(0.0),
-                interpolation_time: c.interpolation_time,
-                lift_ramp_time: c.lift_ramp_time,
-                ham_start_distance: c.ham_start_distance,
-                ham_k_v: c.ham_k_v,
-                ham_speed: c.ham_speed,
-                ham_tolerance: c.ham_tolerance,
-                ham_settle_time: c.ham_settle_time,
-                k_hold: c.k_hold,
-                hold_deadband: c.hold_deadband,
-                observer_warm_up: c.observer_warm_up,
-                joint_filter: c.joint_filter,
-                head_feedback: c.head_feedback,
-                dls_threshold: c.dls_threshold,
-                dls_max_damping: c.dls_max_damping,
-            },
+            params,
             substeps: raw.simulation.substeps,
             contact_tolerance: raw.simulation.contact_tolerance,
             wheel_half_track: raw.simulation.wheel_half_track,
