@@ -30,17 +30,17 @@ fn condition1() -> (Scenario, Vec<Row>) {
 
 fn state_of(sc: &Scenario, row: &Row) -> State<NJ> {
     State {
-        w_h: row.w_h,
-        psi: row.psi.as_slice().try_into().unwrap(),
-        p_front: sc.p_front,
-        theta_front: sc.theta_front,
-        redundancy: sc.params.redundancy,
+        w_h: row.status.w_h,
+        psi: row.measurement.psi.as_slice().try_into().unwrap(),
+        p_front: sc.setup.terrain.p_front,
+        theta_front: sc.setup.terrain.theta_front,
+        redundancy: sc.setup.params.redundancy(),
         w_r: [0.0; 3],
     }
 }
 
 fn measurement(row: &Row) -> Measurement<NJ> {
-    row.measurement()
+    row.as_measurement()
 }
 
 fn bundle_benches(c: &mut Criterion, sc: &Scenario, rows: &[Row]) {
@@ -53,11 +53,11 @@ fn bundle_benches(c: &mut Criterion, sc: &Scenario, rows: &[Row]) {
         // every straddling state of the run, in its own i_fe (the rear end kept off the tail)
         let states: Vec<(Config, State<NJ>)> = rows
             .iter()
-            .filter(|r| r.phase == "straddle" && r.i_re <= N)
+            .filter(|r| r.status.phase == controller::Phase::Straddle && r.status.i_re <= N)
             .map(|r| {
                 (
                     Config::Straddle {
-                        i_fe: r.i_fe.min(N - n_c),
+                        i_fe: r.status.i_fe.min(N - n_c),
                         n_c,
                     },
                     state_of(sc, r),
@@ -100,7 +100,7 @@ fn head_benches(c: &mut Criterion, sc: &Scenario, rows: &[Row]) {
     let central = ModelRobot::new(g, FiniteDifference::CENTRAL);
     let states: Vec<State<NJ>> = rows
         .iter()
-        .filter(|r| r.phase == "head_adaptive")
+        .filter(|r| r.status.phase == controller::Phase::HeadAdaptive)
         .map(|r| state_of(sc, r))
         .collect();
     assert!(states.len() > 10);
@@ -133,14 +133,14 @@ fn control_step<R: RobotKinematics<N, NJ, MC>>(
 ) {
     // replay the run up to the middle of the crossing, then time the cycles after it
     let terrain = Terrain {
-        p_front: sc.p_front,
-        theta_front: sc.theta_front,
+        p_front: sc.setup.terrain.p_front,
+        theta_front: sc.setup.terrain.theta_front,
     };
-    let mut ctl = Controller::<&R, N, NJ, MC>::new(&robot, sc.params, terrain).unwrap();
+    let mut ctl = Controller::<&R, N, NJ, MC>::new(&robot, sc.setup.params, terrain).unwrap();
     // two seconds into the straddle interval with this i_fe, well away from a switch
     let start = rows
         .iter()
-        .position(|r| r.phase == "straddle" && r.i_fe == i_fe)
+        .position(|r| r.status.phase == controller::Phase::Straddle && r.status.i_fe == i_fe)
         .unwrap()
         + 10;
     for r in &rows[..start] {
@@ -191,7 +191,7 @@ fn benches(c: &mut Criterion) {
     // four more times a cycle there)
     control_step(c, "generated, i_fe = 1", Paper::new(), &sc, &rows, 1);
     let mut guarded = sc.clone();
-    guarded.params = guarded.params.with_noise_counter_measures();
+    guarded.setup.params = guarded.setup.params.with_noise_counter_measures();
     let guarded_rows = run(&guarded, RunOptions::default()).unwrap().rows;
     control_step(
         c,

@@ -110,7 +110,7 @@ impl Drop for Server {
 fn benches(c: &mut Criterion) {
     let sc = Scenario::from_file(&root().join("scenarios/condition1.toml"), &root()).unwrap();
     let rows = run(&sc, RunOptions::default()).unwrap().rows;
-    let measurements: Vec<Measurement<17>> = rows.iter().map(|r| r.measurement()).collect();
+    let measurements: Vec<Measurement<17>> = rows.iter().map(|r| r.as_measurement()).collect();
     let lines: Vec<Vec<u8>> = measurements
         .iter()
         .map(|m| {
@@ -126,7 +126,8 @@ fn benches(c: &mut Criterion) {
         })
         .collect();
     let n = lines.len();
-    let fresh_controller = || Ctl::new(Paper::new(), sc.params, sc.terrain_estimate()).unwrap();
+    let fresh_controller =
+        || Ctl::new(Paper::new(), sc.setup.params, sc.terrain_estimate()).unwrap();
 
     let mut g = c.benchmark_group("protocol");
     g.bench_function("control step", |b| {

@@ -12,7 +12,6 @@
 use anyhow::{Context, Result, bail};
 use controller::{Controller, Phase};
 use snakecross::sim::plant::Plant;
-use snakecross::sim::run::resting_wheels;
 use snakecross::sim::scenario::Scenario;
 use std::path::{Path, PathBuf};
 
@@ -21,7 +20,7 @@ fn main() -> Result<()> {
         .nth(1)
         .map_or_else(|| PathBuf::from("scenarios/condition1.toml"), PathBuf::from);
     let sc = Scenario::from_file(&file, Path::new("."))?;
-    if sc.geometry.name != "paper" {
+    if sc.setup.geometry.name != "paper" {
         bail!(
             "{}: this example is written for the paper's robot",
             file.display()
@@ -29,11 +28,14 @@ fn main() -> Result<()> {
     }
 
     // Construct once: the generated robot, the parameters, the terrain estimate.
-    let mut ctl =
-        Controller::<_, 9, 17, 7>::new(generated::Paper::new(), sc.params, sc.terrain_estimate())
-            .with_context(|| format!("{}: building the controller", file.display()))?;
+    let mut ctl = Controller::<_, 9, 17, 7>::new(
+        generated::Paper::new(),
+        sc.setup.params,
+        sc.terrain_estimate(),
+    )
+    .with_context(|| format!("{}: building the controller", file.display()))?;
     let mut plant = Plant::from_scenario(&sc);
-    let dt = sc.params.dt;
+    let dt = sc.setup.params.dt;
     let cycles = (sc.duration / dt).round() as usize;
 
     // The loop runs on its own thread, as it would next to a robot's drivers.
@@ -63,10 +65,10 @@ fn main() -> Result<()> {
                     reached = Some(t);
                 }
             }
-            degraded += s.degraded() as usize;
+            degraded += s.degraded as usize;
             // 3. actuate: the plant moves its joints at the commanded rates for one cycle
-            let support = resting_wheels(s.phase, s.i_fe, s.i_re, 9);
-            plant.advance(&command.psi_dot, dt, sc.substeps, &support);
+            let support: Vec<bool> = (1..=9).map(|k| s.rests_wheel(k)).collect();
+            plant.advance(&command.psi_dot, dt, sc.simulation.substeps, &support);
         }
         (reached, refused, degraded)
     })

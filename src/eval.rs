@@ -2,9 +2,10 @@
 //! generated code (schema in README "eval").
 
 use anyhow::Result;
+use kinematics::file::{FileError, Location, read_text};
 use kinematics::interface::RobotVisitor;
+use kinematics::quantities::{BUNDLE, Entries, HEAD, Layout, Quantity};
 use kinematics::{Bundle, Config, Geometry, HeadBundle, Redundancy, RobotKinematics, State};
-use nalgebra::{Dim, Matrix, RawStorage};
 use serde::Deserialize;
 use serde_json::{Value, json};
 use std::path::Path;
@@ -27,45 +28,64 @@ pub struct StateFile {
     pub n_h: usize,
 }
 
-/// An error in a named input file: which file, which field, why.
-#[derive(Debug, thiserror::Error)]
-#[error("{}", kinematics::geometry::show_error(file, field, reason))]
-pub struct InputError {
-    pub file: String,
-    pub field: String,
-    pub reason: String,
-}
-
 impl StateFile {
-    pub fn read(path: &Path) -> Result<StateFile, InputError> {
-        let file = path.display().to_string();
-        let err = |field: &str, reason: String| InputError {
-            file: file.clone(),
-            field: field.into(),
-            reason,
-        };
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| err("(file)", format!("cannot read: {e}")))?;
-        serde_json::from_str(&text).map_err(|e| {
-            let msg = e.to_string();
-            match kinematics::geometry::field_of_message(&msg) {
-                Some(field) => err(&field, msg),
-                None if e.is_syntax() || e.is_eof() => {
-                    err("(syntax)", format!("not valid JSON: {msg}"))
-                }
-                None => err("(syntax)", msg),
+    pub fn read(path: &Path) -> Result<StateFile, FileError> {
+        let (file, text) = read_text(path)?;
+        let mut de = serde_json::Deserializer::from_str(&text);
+        let parsed: Result<StateFile, _> = serde_path_to_error::deserialize(&mut de);
+        let state = parsed.map_err(|e| {
+            let inner = e.inner();
+            let message = inner.to_string();
+            // serde_json puts " at line L column C" at the end of its messages
+            let message = message
+                .rsplit_once(" at line ")
+                .map_or(message.as_str(), |(m, _)| m)
+                .to_string();
+            let location = (inner.line() > 0).then(|| Location {
+                line: inner.line(),
+                column: inner.column(),
+            });
+            let syntax = inner.is_syntax() || inner.is_eof();
+            FileError {
+                file: file.clone(),
+                key: if syntax {
+                    None
+                } else {
+                    kinematics::file::key_path(&e.path().to_string(), &message)
+                },
+                location,
+                reason: if syntax {
+                    format!("not valid JSON: {message}")
+                } else {
+                    message
+                },
             }
-        })
+        })?;
+        de.end().map_err(|e| FileError {
+            file: file.clone(),
+            key: None,
+            location: Some(Location {
+                line: e.line(),
+                column: e.column(),
+            }),
+            reason: "not valid JSON: trailing characters after the state".into(),
+        })?;
+        Ok(state)
+    }
+
+    fn error(file: &str, key: &str, reason: String) -> FileError {
+        FileError {
+            file: file.to_string(),
+            key: Some(key.to_string()),
+            location: None,
+            reason,
+        }
     }
 
     /// The configuration named by `i_fe`, `i_re` for a robot of `g`.
-    pub fn config(&self, g: &Geometry, file: &str) -> Result<Config, InputError> {
+    pub fn config(&self, g: &Geometry, file: &str) -> Result<Config, FileError> {
         let n = g.wheels;
-        let err = |field: &str, reason: String| InputError {
-            file: file.into(),
-            field: field.into(),
-            reason,
-        };
+        let err = |key: &str, reason: String| Self::error(file, key, reason);
         if !(1..=n).contains(&self.i_fe) {
             return Err(err(
                 "i_fe",
@@ -115,14 +135,13 @@ impl StateFile {
         Ok(config)
     }
 
-    pub fn state<const NJ: usize>(&self, file: &str) -> Result<State<NJ>, InputError> {
-        let psi: [f64; NJ] = self.psi.as_slice().try_into().map_err(|_| InputError {
-            file: file.into(),
-            field: "psi".into(),
-            reason: format!(
+    pub fn state<const NJ: usize>(&self, file: &str) -> Result<State<NJ>, FileError> {
+        let psi: [f64; NJ] = self.psi.as_slice().try_into().map_err(|_| {
+            let reason = format!(
                 "expected {NJ} joint angles (2n - 1), found {}",
                 self.psi.len()
-            ),
+            );
+            Self::error(file, "psi", reason)
         })?;
         Ok(State {
             w_h: self.w_h,
@@ -140,17 +159,18 @@ impl StateFile {
     }
 }
 
-/// Rows `0..rows`, columns `0..cols` of a matrix as an array of rows.
-fn rows<R: Dim, C: Dim, S: RawStorage<f64, R, C>>(
-    m: &Matrix<f64, R, C, S>,
-    rows: usize,
-    cols: usize,
-) -> Value {
-    Value::from(
-        (0..rows)
-            .map(|i| (0..cols).map(|j| m[(i, j)]).collect::<Vec<_>>())
-            .collect::<Vec<_>>(),
-    )
+/// One quantity in its shape at `arg`, as JSON: a list, a list of rows, a
+/// number (`null` where the configuration does not have it).
+fn quantity_json<A>(q: &Quantity<A>, values: &dyn Entries<f64>, arg: A) -> Value {
+    let (rows, cols) = (q.shape)(arg);
+    let row = |i: usize| (0..cols).map(|j| values.entry(i, j)).collect::<Vec<_>>();
+    match q.layout {
+        Layout::Vector => Value::from((0..rows).map(|i| values.entry(i, 0)).collect::<Vec<_>>()),
+        Layout::Row | Layout::Matrix if rows * cols == 0 => json!([]),
+        Layout::Row | Layout::Matrix => Value::from((0..rows).map(row).collect::<Vec<_>>()),
+        Layout::Scalar if rows == 0 => Value::Null,
+        Layout::Scalar => Value::from(values.entry(0, 0)),
+    }
 }
 
 /// Every quantity as one JSON object keyed by MODEL.md's symbols.
@@ -162,43 +182,28 @@ pub fn to_json<const N: usize, const NJ: usize, const MC: usize>(
 ) -> Value {
     let d = b.dims;
     let rl = d.r_len;
-    let hr = if rl > 0 { rl + 1 } else { 0 };
-    let (r_rows, r_cols) = (rl, 3 + d.m_c);
-    let j: Vec<Vec<f64>> = (0..r_rows).map(|i| b.jacobian_row(i).collect()).collect();
+    let j: Vec<Vec<f64>> = (0..rl).map(|i| b.jacobian_row(i).collect()).collect();
     let dd: Vec<Vec<f64>> = if rl > 0 {
         vec![b.jacobian_row(rl).collect()]
     } else {
         vec![]
     };
-    debug_assert!(j.iter().all(|row| row.len() == r_cols));
-    json!({
+    let mut out = json!({
         "config": {
             "i_fe": d.n_f, "i_re": i_re, "n_c": d.n_c, "m_c": d.m_c, "n_f": d.n_f, "n_r": d.n_r,
             "tail": rl == 2,
         },
-        "r": b.r.as_slice()[..rl].to_vec(),
         "J": j,
         "D": dd,
-        "H1": rows(&b.h1, hr, 3),
-        "H2": rows(&b.h2, hr, d.m_c),
-        "G1": rows(&b.g1, 3, 3),
-        "G2": rows(&b.g2, 3, d.n_f),
-        "Je1": rows(&b.je1, if rl > 0 { 3 } else { 0 }, 3),
-        "Je2": rows(&b.je2, if rl > 0 { 3 } else { 0 }, d.n_f),
-        "Je3": rows(&b.je3, if rl > 0 { 3 } else { 0 }, d.m_c),
-        "A1": rows(&b.a1, d.n_f, 3),
-        "B1": rows(&b.b1, d.n_f, d.n_f),
-        "A2": rows(&b.a2, d.n_r, 3),
-        "B2": rows(&b.b2, d.n_r, d.n_r),
-        "eta": if d.m_c > 0 { vec![b.eta.as_slice()[..d.m_c].to_vec()] } else { vec![] },
-        "d": b.d.as_slice()[..d.n_c].to_vec(),
-        "d_e": b.d_e,
-        "V": b.v,
-        "w_f": b.w_f.as_slice(),
-        "w_r": if rl > 0 { b.w_r.as_slice().to_vec() } else { vec![] },
-        "r_h": h.r_h.as_slice(),
-        "J_h": rows(&h.j_h, 3, 2 * n_h),
-    })
+    });
+    let obj = out.as_object_mut().expect("an object");
+    for (q, values) in BUNDLE.iter().zip(b.entries()) {
+        obj.insert(q.symbol.into(), quantity_json(q, values, d));
+    }
+    for (q, values) in HEAD.iter().zip(h.entries()) {
+        obj.insert(q.symbol.into(), quantity_json(q, values, n_h));
+    }
+    out
 }
 
 struct Eval<'a> {
@@ -230,7 +235,7 @@ impl RobotVisitor for Eval<'_> {
 
 /// Evaluate `state` for the robot of file `robot`, from its generated code.
 pub fn eval(robot: &Path, state: &Path) -> Result<Value> {
-    let g = Geometry::from_file(robot)?;
+    let g = crate::setup::robot_file(robot)?;
     let file = StateFile::read(state)?;
     let robot_path = robot.display().to_string();
     crate::generated_robot::visit(

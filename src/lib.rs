@@ -4,4 +4,5 @@
 pub mod eval;
 pub mod generated_robot;
 pub mod protocol;
+pub mod setup;
 pub mod sim;

@@ -22,8 +22,8 @@ struct Cli {
 enum Command {
     /// Regenerate the kinematics of robot files into generated/src (then rebuild).
     Generate {
-        /// Robot files, e.g. robots/paper.toml
-        #[arg(required = true)]
+        /// Robot files in robots/, e.g. robots/paper.toml (every robot file
+        /// there is regenerated either way; naming one checks it first)
         robots: Vec<String>,
         /// Print operation counts and lines per generated function.
         #[arg(short, long)]

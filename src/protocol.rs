@@ -10,9 +10,8 @@
 //! them loses nothing: the protocol's commands equal the in-process ones bit
 //! for bit.
 
-use crate::sim::run::visit_robot;
-use crate::sim::scenario::Scenario;
-use controller::{Command, Controller, Terrain};
+use crate::setup::{Setup, visit_robot};
+use controller::{Command, Controller, Status, Terrain};
 use kinematics::RobotKinematics;
 use kinematics::interface::RobotVisitor;
 use serde::de::{Deserializer, Error as _, SeqAccess, Visitor};
@@ -76,34 +75,11 @@ struct MeasurementLine<const NJ: usize> {
 }
 
 #[derive(Serialize)]
-struct StatusLine<'a> {
-    phase: &'static str,
-    i_fe: usize,
-    i_re: usize,
-    front_transition: bool,
-    switched: bool,
-    degraded: bool,
-    speed_limited: bool,
-    angle_limited: bool,
-    warming_up: bool,
-    sigma_min: f64,
-    damping: f64,
-    cond_a: f64,
-    head_bias: f64,
-    w_h: &'a [f64],
-    w_hd: &'a [f64],
-    r: &'a [f64],
-    r_d: &'a [f64],
-    r_h: &'a [f64],
-    r_hd: &'a [f64],
-}
-
-#[derive(Serialize)]
 struct CommandLine<'a> {
     line: u64,
     t: f64,
     psi_dot: &'a [f64],
-    status: StatusLine<'a>,
+    status: &'a Status,
 }
 
 #[derive(Serialize)]
@@ -237,33 +213,11 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
 }
 
 fn write_command<const NJ: usize>(line: u64, t: f64, cmd: &Command<NJ>, out: &mut Vec<u8>) {
-    let s = &cmd.status;
-    let k = s.r_len;
     let reply = CommandLine {
         line,
         t,
         psi_dot: &cmd.psi_dot,
-        status: StatusLine {
-            phase: s.phase.name(),
-            i_fe: s.i_fe,
-            i_re: s.i_re,
-            front_transition: s.front_transition,
-            switched: s.switched,
-            degraded: s.degraded(),
-            speed_limited: s.speed_limited,
-            angle_limited: s.angle_limited,
-            warming_up: s.warming_up,
-            sigma_min: s.sigma_min,
-            damping: s.damping,
-            cond_a: s.cond_a,
-            head_bias: s.head_bias,
-            w_h: &s.w_h,
-            w_hd: &s.w_hd,
-            r: &s.r[..k],
-            r_d: &s.r_d[..k],
-            r_h: &s.r_h,
-            r_hd: &s.r_hd,
-        },
+        status: &cmd.status,
     };
     let _ = serde_json::to_writer(&mut *out, &reply);
     out.push(b'\n');
@@ -355,16 +309,15 @@ where
     Ok(session.served())
 }
 
-/// Serve the controller of scenario `sc` (its robot, terrain and
-/// `[controller]` parameters; the initial pose, `[simulation]` and `[faults]`
-/// are the simulator's business and not used).
-pub fn serve_scenario(
-    sc: &Scenario,
+/// Serve the controller of `setup` (a scenario's robot, terrain and
+/// `[controller]` parameters).
+pub fn serve_setup(
+    setup: &Setup,
     input: impl BufRead,
     output: impl Write,
 ) -> anyhow::Result<Served> {
     struct Server<'a, I, O> {
-        sc: &'a Scenario,
+        setup: &'a Setup,
         input: I,
         output: O,
     }
@@ -379,10 +332,17 @@ pub fn serve_scenario(
             self,
             robot: &R,
         ) -> anyhow::Result<Served> {
-            let ctl =
-                Controller::<_, N, NJ, MC>::new(robot, self.sc.params, self.sc.terrain_estimate())?;
+            let s = self.setup;
+            let ctl = Controller::<_, N, NJ, MC>::new(robot, s.params, s.terrain)?;
             Ok(serve(&mut Session::new(ctl), self.input, self.output)?)
         }
     }
-    visit_robot(sc, Server { sc, input, output })?
+    visit_robot(
+        setup,
+        Server {
+            setup,
+            input,
+            output,
+        },
+    )?
 }

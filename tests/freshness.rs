@@ -8,12 +8,19 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
+/// The files under `root/generated/src` that differ from what the generator writes now.
+fn stale(root: &Path) -> Vec<PathBuf> {
+    codegen::update_tree(root, codegen::Mode::Check)
+        .unwrap()
+        .changed
+}
+
 #[test]
 fn checked_in_generated_code_is_what_the_generator_writes() {
-    let stale = codegen::stale_files(&root()).unwrap();
+    let stale = stale(&root());
     assert!(
         stale.is_empty(),
-        "generated code is out of date: {stale:?}\nregenerate with: cargo run --release -- generate robots/*.toml"
+        "generated code is out of date: {stale:?}\nregenerate with: cargo run --release -- generate"
     );
 }
 
@@ -54,9 +61,9 @@ impl Drop for Scratch {
 #[test]
 fn a_hand_edit_of_generated_code_is_detected() {
     let s = Scratch::new("edit");
-    assert!(codegen::stale_files(s.path()).unwrap().is_empty());
+    assert!(stale(s.path()).is_empty());
     s.edit("generated/src/paper.rs", "out.begin(", "out.begin( ");
-    let stale = codegen::stale_files(s.path()).unwrap();
+    let stale = stale(s.path());
     assert_eq!(stale, vec![s.path().join("generated/src/paper.rs")]);
 }
 
@@ -64,14 +71,31 @@ fn a_hand_edit_of_generated_code_is_detected() {
 fn a_changed_robot_file_without_regeneration_is_detected() {
     let s = Scratch::new("robot");
     s.edit("robots/n5_unequal.toml", "0.11,", "0.111,");
-    let stale = codegen::stale_files(s.path()).unwrap();
+    let stale = stale(s.path());
     assert_eq!(stale, vec![s.path().join("generated/src/n5_unequal.rs")]);
 }
 
 #[test]
-fn a_removed_module_makes_the_index_stale() {
+fn a_removed_module_is_missing() {
     let s = Scratch::new("index");
     std::fs::remove_file(s.path().join("generated/src/n5_unequal.rs")).unwrap();
-    let stale = codegen::stale_files(s.path()).unwrap();
-    assert_eq!(stale, vec![s.path().join("generated/src/lib.rs")]);
+    let stale = stale(s.path());
+    assert_eq!(stale, vec![s.path().join("generated/src/n5_unequal.rs")]);
+}
+
+/// The robot list is `robots/*.toml`: a robot file removed makes its module
+/// stray and the index stale; writing the tree removes the one and mends the other.
+#[test]
+fn a_removed_robot_file_leaves_a_stray_module_that_writing_removes() {
+    let s = Scratch::new("stray");
+    std::fs::remove_file(s.path().join("robots/n5_unequal.toml")).unwrap();
+    let expect = vec![
+        s.path().join("generated/src/lib.rs"),
+        s.path().join("generated/src/n5_unequal.rs"),
+    ];
+    assert_eq!(stale(s.path()), expect);
+    let written = codegen::update_tree(s.path(), codegen::Mode::Write).unwrap();
+    assert_eq!(written.changed, expect);
+    assert!(!s.path().join("generated/src/n5_unequal.rs").exists());
+    assert!(stale(s.path()).is_empty());
 }

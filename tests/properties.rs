@@ -4,7 +4,7 @@
 //! joint angles at and beyond the limits, a straight (singular) body,
 //! non-finite values, and random terrains.
 
-use controller::{Controller, Measurement, Params, Terrain};
+use controller::{Controller, Measurement, Params, Phase, Terrain};
 use generated::Paper;
 use proptest::prelude::*;
 use proptest::strategy::ValueTree;
@@ -24,22 +24,25 @@ fn controllers() -> &'static Vec<(Ctl, Row)> {
         let sc = Scenario::from_file(&root.join("scenarios/condition1.toml"), &root).unwrap();
         let rows = run(&sc, RunOptions::default()).unwrap().rows;
         let terrain = Terrain {
-            p_front: sc.p_front,
-            theta_front: sc.theta_front,
+            p_front: sc.setup.terrain.p_front,
+            theta_front: sc.setup.terrain.theta_front,
         };
         let mut out = Vec::new();
         // condition 1 starts the head adaptive motion at once: the approach
         // is a fresh controller with the head 0.2 m further from the edge
         let mut start = rows[0].clone();
-        start.head[0] -= 0.2;
-        out.push((Ctl::new(Paper::new(), sc.params, terrain).unwrap(), start));
-        for phase in ["head_adaptive", "straddle", "on_front"] {
+        start.measurement.head_position[0] -= 0.2;
+        out.push((
+            Ctl::new(Paper::new(), sc.setup.params, terrain).unwrap(),
+            start,
+        ));
+        for phase in [Phase::HeadAdaptive, Phase::Straddle, Phase::OnFront] {
             let stop = rows
                 .iter()
-                .rposition(|r| r.phase == phase)
+                .rposition(|r| r.status.phase == phase)
                 .unwrap()
-                .min(rows.iter().position(|r| r.phase == phase).unwrap() + 30);
-            let mut ctl = Ctl::new(Paper::new(), sc.params, terrain).unwrap();
+                .min(rows.iter().position(|r| r.status.phase == phase).unwrap() + 30);
+            let mut ctl = Ctl::new(Paper::new(), sc.setup.params, terrain).unwrap();
             for r in &rows[..stop] {
                 ctl.step(&measurement(r)).unwrap();
             }
@@ -50,7 +53,7 @@ fn controllers() -> &'static Vec<(Ctl, Row)> {
 }
 
 fn measurement(row: &Row) -> Measurement<17> {
-    row.measurement()
+    row.as_measurement()
 }
 
 const LIM: f64 = std::f64::consts::FRAC_PI_2;
@@ -142,8 +145,8 @@ fn check_command(ctl: &Ctl, m: &Measurement<17>) -> bool {
                 .w_h
                 .iter()
                 .chain(&s.w_hd)
-                .chain(&s.r)
-                .chain(&s.r_d)
+                .chain(&s.r.values)
+                .chain(&s.r_d.values)
                 .chain(&s.r_h)
                 .chain(&s.r_hd)
             {

@@ -1,11 +1,11 @@
 //! The line protocol (`snakecross serve`), driven as an external simulator
 //! would: through the binary's standard input and output.
 
-use controller::Phase;
+use controller::{Phase, Status};
 use serde_json::{Value, json};
 use snakecross::protocol::{Line, MAX_LINE, read_line};
 use snakecross::sim::plant::Plant;
-use snakecross::sim::run::{RunOptions, resting_wheels, run};
+use snakecross::sim::run::{RunOptions, run};
 use snakecross::sim::scenario::Scenario;
 use std::io::{BufRead, BufReader, Cursor, Write};
 use std::path::PathBuf;
@@ -100,7 +100,7 @@ fn crossing_through_the_protocol_equals_the_in_process_run() {
 
     let mut server = Server::start("scenarios/condition1.toml");
     let mut plant = Plant::from_scenario(&sc);
-    let dt = sc.params.dt;
+    let dt = sc.setup.params.dt;
     let mut last_phase = Phase::Approach;
     for (cycle, expected) in reference.rows.iter().enumerate() {
         let t = cycle as f64 * dt;
@@ -110,7 +110,7 @@ fn crossing_through_the_protocol_equals_the_in_process_run() {
         assert!(reply.get("error").is_none(), "cycle {cycle}: {reply}");
         let psi_dot = numbers(&reply["psi_dot"]);
         assert_eq!(psi_dot.len(), 17);
-        for (j, (got, want)) in psi_dot.iter().zip(&expected.psi_dot).enumerate() {
+        for (j, (got, want)) in psi_dot.iter().zip(&expected.command).enumerate() {
             assert_eq!(
                 got.to_bits(),
                 want.to_bits(),
@@ -118,19 +118,13 @@ fn crossing_through_the_protocol_equals_the_in_process_run() {
                 j + 1
             );
         }
-        let status = &reply["status"];
-        let phase = Phase::from_name(status["phase"].as_str().unwrap()).unwrap();
-        let (i_fe, i_re) = (
-            status["i_fe"].as_u64().unwrap() as usize,
-            status["i_re"].as_u64().unwrap() as usize,
-        );
-        assert_eq!(
-            (phase.name(), i_fe, i_re),
-            (expected.phase.as_str(), expected.i_fe, expected.i_re)
-        );
-        let support = resting_wheels(phase, i_fe, i_re, 9);
-        plant.advance(&psi_dot, dt, sc.substeps, &support);
-        last_phase = phase;
+        // the protocol writes the controller's own status record: it reads
+        // back equal to the in-process one, every number exact
+        let status: Status = serde_json::from_value(reply["status"].clone()).unwrap();
+        assert_eq!(status, expected.status, "cycle {cycle}");
+        let support: Vec<bool> = (1..=9).map(|k| status.rests_wheel(k)).collect();
+        plant.advance(&psi_dot, dt, sc.simulation.substeps, &support);
+        last_phase = status.phase;
     }
     assert_eq!(
         last_phase,

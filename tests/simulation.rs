@@ -37,11 +37,11 @@ fn crossing_meets_the_bars(name: &str, clearance_bar: Option<f64>) {
     .unwrap();
     assert_eq!(result.ended, "complete");
     // the log on disk is complete, and the figures are recomputed from it
-    let (rows, end) = read(&sc.output.join("log.csv"), sc.geometry.joints()).unwrap();
+    let (rows, end) = read(&sc.output.join("log.csv"), sc.setup.geometry.joints()).unwrap();
     assert_eq!(end.as_deref(), Some(END_MARK));
     assert_eq!(rows.len(), result.rows.len());
-    let front = FrontPlane::new(sc.p_front, sc.theta_front);
-    let m = measure(&sc.geometry, &front, &rows, 5.0);
+    let front = FrontPlane::new(sc.setup.terrain.p_front, sc.setup.terrain.theta_front);
+    let m = measure(&sc.setup.geometry, &front, &rows, 5.0);
     assert!(m.all_finite, "{name}: non-finite values in the log");
     assert!(
         m.reached_front_at.is_some(),
@@ -74,7 +74,7 @@ fn crossing_meets_the_bars(name: &str, clearance_bar: Option<f64>) {
     }
     // two intervals (straddle, front-end transition) for every front-end wheel
     // while a wheel still rests on the rear plane
-    let expected = 2 * (sc.geometry.wheels - sc.geometry.max_connection_wheels + 1);
+    let expected = 2 * (sc.setup.geometry.wheels - sc.setup.geometry.max_connection_wheels + 1);
     assert!(
         m.intervals.len() >= expected,
         "{name}: {} intervals, expected {expected}",
@@ -89,11 +89,11 @@ fn crossing_meets_the_bars(name: &str, clearance_bar: Option<f64>) {
         );
     }
     assert!(
-        m.max_joint_angle <= sc.geometry.joint_limit + 1e-9,
+        m.max_joint_angle <= sc.setup.geometry.joint_limit + 1e-9,
         "{name}: joint beyond psi_lim: {}",
         m.max_joint_angle
     );
-    assert!(m.max_joint_rate <= sc.geometry.joint_speed_limit + 1e-9);
+    assert!(m.max_joint_rate <= sc.setup.geometry.joint_speed_limit + 1e-9);
     std::fs::remove_dir_all(&sc.output).ok();
 }
 
@@ -135,42 +135,42 @@ fn the_log_is_recomputable_the_controller_agrees_with_the_body_model() {
         },
     )
     .unwrap();
-    let g = &sc.geometry;
+    let g = &sc.setup.geometry;
     let mut checked = 0;
     for row in result
         .rows
         .iter()
-        .filter(|r| r.phase == "straddle" && r.r_len > 0)
+        .filter(|r| r.status.phase == controller::Phase::Straddle && r.status.r.len > 0)
     {
         let body = kinematics::body::from_head(
             g,
-            nalgebra::Vector3::from(row.head),
-            nalgebra::Matrix3::from_row_slice(&row.r1),
-            &row.psi,
+            nalgebra::Vector3::from(row.measurement.head_position),
+            nalgebra::Matrix3::from_row_slice(&row.measurement.head_frame),
+            &row.measurement.psi,
         );
         // The controller measures r through w_f, assuming the front-plane part
         // lies flat on the front plane (its wheels at r_w, its pitch joints at
         // zero). Where that premise holds, its r is the true r.
-        let w = body.wheel(row.i_re);
-        let front = FrontPlane::new(sc.p_front, sc.theta_front);
+        let w = body.wheel(row.status.i_re);
+        let front = FrontPlane::new(sc.setup.terrain.p_front, sc.setup.terrain.theta_front);
         let tilt = body
-            .frame(2 * row.i_fe)
+            .frame(2 * row.status.i_fe)
             .column(2)
             .dot(&front.normal())
             .clamp(-1.0, 1.0)
             .acos();
-        let flat =
-            (front.height_of(body.wheel(row.i_fe)) - g.wheel_radius).abs() < 1e-4 && tilt < 1e-4;
+        let flat = (front.height_of(body.wheel(row.status.i_fe)) - g.wheel_radius).abs() < 1e-4
+            && tilt < 1e-4;
         if flat {
             assert!(
-                (w.z - row.r[0]).abs() < 2e-4,
+                (w.z - row.status.r.values[0]).abs() < 2e-4,
                 "t = {}: d {} vs {}",
                 row.t,
                 w.z,
-                row.r[0]
+                row.status.r.values[0]
             );
             assert!(
-                (body.axle(row.i_re).z.asin() - row.r[1]).abs() < 5e-4,
+                (body.axle(row.status.i_re).z.asin() - row.status.r.values[1]).abs() < 5e-4,
                 "t = {}: a_phi",
                 row.t
             );
@@ -244,7 +244,7 @@ fn bad_scenario_files_name_the_file_the_field_and_the_reason() {
     for (text, field, reason) in cases {
         let e = Scenario::from_toml(&text, "scenarios/bad.toml", &root()).unwrap_err();
         assert_eq!(e.file, "scenarios/bad.toml");
-        assert_eq!(e.field, field, "{e}");
+        assert_eq!(e.key.as_deref(), Some(field), "{e}");
         assert!(e.to_string().contains(reason), "{e}");
     }
     let _ = Path::new("");
@@ -278,7 +278,7 @@ fn a_slipping_wheel_is_injected_and_the_crossing_survives_it() {
         r.rows
             .iter()
             .filter(|x| x.t >= 50.0 && x.t < 55.0)
-            .map(|x| x.skid)
+            .map(|x| x.plant.skid)
             .fold(0.0, f64::max)
     };
     assert!(
@@ -303,9 +303,9 @@ fn noisy_clearances(name: &str, sequences: u64, head_feedback: f64) -> Vec<f64> 
             sc.faults.head_angle_noise = 0.5f64.to_radians();
             sc.faults.joint_noise = 0.5f64.to_radians();
             sc.faults.seed = seed;
-            sc.params = Params {
+            sc.setup.params = Params {
                 head_feedback,
-                ..sc.params.with_noise_counter_measures()
+                ..sc.setup.params.with_noise_counter_measures()
             };
             let r = run(
                 &sc,

@@ -40,19 +40,19 @@ fn a_whole_crossing_of_control_steps_allocates_nothing() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let mut sc = Scenario::from_file(&root.join("scenarios/condition1.toml"), &root).unwrap();
     // every counter-measure to noise on, so that their code runs too
-    sc.params = Params {
+    sc.setup.params = Params {
         // a shorter warm-up, so that the approach below runs its law too
         observer_warm_up: 1.0,
-        ..sc.params.with_noise_counter_measures()
+        ..sc.setup.params.with_noise_counter_measures()
     };
     // the measurements of a whole run (every phase and switch), recorded first
     let rows = run(&sc, RunOptions::default()).unwrap().rows;
-    let measurements: Vec<Measurement<17>> = rows.iter().map(|r| r.measurement()).collect();
+    let measurements: Vec<Measurement<17>> = rows.iter().map(|r| r.as_measurement()).collect();
     let terrain = Terrain {
-        p_front: sc.p_front,
-        theta_front: sc.theta_front,
+        p_front: sc.setup.terrain.p_front,
+        theta_front: sc.setup.terrain.theta_front,
     };
-    let mut ctl = Controller::<_, 9, 17, 7>::new(Paper::new(), sc.params, terrain).unwrap();
+    let mut ctl = Controller::<_, 9, 17, 7>::new(Paper::new(), sc.setup.params, terrain).unwrap();
     // condition 1 starts the head adaptive motion at once: a second
     // controller approaches from 0.2 m further away
     let mut approaching = ctl.clone();

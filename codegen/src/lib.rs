@@ -23,61 +23,62 @@ use std::path::{Path, PathBuf};
 /// Where generated modules live, relative to the workspace root.
 pub const GENERATED_DIR: &str = "generated/src";
 
+/// Where robot files live, relative to the workspace root: every robot file
+/// there has a generated module.
+pub const ROBOTS_DIR: &str = "robots";
+
 /// Path of robot `name`'s generated module under `root`.
 pub fn module_path(root: &Path, name: &str) -> PathBuf {
     root.join(GENERATED_DIR).join(format!("{name}.rs"))
 }
 
-/// The robot file a generated module names in its header.
-pub fn source_of_module(code: &str) -> Option<String> {
-    let first = code.lines().next()?;
-    let start = first.find("from `")? + 6;
-    let len = first[start..].find('`')?;
-    Some(first[start..start + len].to_string())
+/// Path of the generated crate's index under `root`.
+pub fn index_path(root: &Path) -> PathBuf {
+    root.join(GENERATED_DIR).join("lib.rs")
 }
 
-/// Every generated module under `root` as (name, source robot file), sorted by name.
-pub fn existing_modules(root: &Path) -> std::io::Result<Vec<(String, String)>> {
-    let mut found = Vec::new();
-    for entry in std::fs::read_dir(root.join(GENERATED_DIR))? {
-        let path = entry?.path();
-        let Some(stem) = path.file_stem().and_then(|s| s.to_str()) else {
-            continue;
-        };
-        if path.extension().is_some_and(|e| e == "rs") && stem != "lib" {
-            let code = std::fs::read_to_string(&path)?;
-            if let Some(src) = source_of_module(&code) {
-                found.push((stem.to_string(), src));
-            }
+/// Every robot file under `root/robots`, as `robots/NAME.toml`, sorted.
+pub fn robot_files(root: &Path) -> std::io::Result<Vec<String>> {
+    let mut files = Vec::new();
+    for entry in std::fs::read_dir(root.join(ROBOTS_DIR))? {
+        let name = entry?.file_name();
+        let name = name.to_string_lossy();
+        if name.ends_with(".toml") {
+            files.push(format!("{ROBOTS_DIR}/{name}"));
         }
     }
-    found.sort();
-    Ok(found)
+    files.sort();
+    Ok(files)
 }
 
-/// Index entries for the given (name, source) pairs.
-pub fn index_entries(modules: &[(String, String)]) -> Vec<IndexEntry> {
-    modules
-        .iter()
-        .map(|(name, source)| IndexEntry {
-            name: name.clone(),
-            type_name: robot::type_name(name),
-            source: source.clone(),
-        })
-        .collect()
-}
-
-/// A file the generator would write, with its content.
+/// A file the generator writes, with its content.
 pub struct Output {
     pub path: PathBuf,
     pub code: String,
+}
+
+/// Write generated files, or only check that they are up to date.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    Write,
+    Check,
+}
+
+/// The one way a generated file is written or checked: returns whether the
+/// file on disk differed from `code` (and, with [`Mode::Write`], writes it).
+pub fn ensure_file(output: &Output, mode: Mode) -> std::io::Result<bool> {
+    let stale = std::fs::read_to_string(&output.path).ok().as_deref() != Some(output.code.as_str());
+    if stale && mode == Mode::Write {
+        std::fs::write(&output.path, &output.code)?;
+    }
+    Ok(stale)
 }
 
 /// Errors of whole-tree generation: a robot file, or the generator, refused.
 #[derive(Debug, thiserror::Error)]
 pub enum TreeError {
     #[error(transparent)]
-    Geometry(#[from] kinematics::GeometryError),
+    File(#[from] kinematics::FileError),
     #[error(transparent)]
     Generate(#[from] GenerateError),
     #[error("{0}")]
@@ -95,30 +96,79 @@ pub fn generate_files(root: &Path, sources: &[String]) -> Result<Vec<RobotModule
         .collect()
 }
 
-/// Everything under `root/generated/src` as the generator would write it now:
-/// every module regenerated from the robot file its header names, and the index.
-pub fn expected_tree(root: &Path) -> Result<Vec<Output>, TreeError> {
-    let modules = existing_modules(root)?;
-    let sources: Vec<String> = modules.iter().map(|(_, s)| s.clone()).collect();
-    let mut out: Vec<Output> = generate_files(root, &sources)?
-        .into_iter()
-        .map(|m| Output {
-            path: module_path(root, &m.name),
-            code: m.code,
+/// The index of `modules`: one entry per generated robot.
+fn index(modules: &[RobotModule], sources: &[String]) -> Output {
+    let entries: Vec<IndexEntry> = modules
+        .iter()
+        .zip(sources)
+        .map(|(m, source)| IndexEntry {
+            name: m.name.clone(),
+            type_name: m.type_name.clone(),
+            source: source.clone(),
         })
         .collect();
-    out.push(Output {
-        path: root.join(GENERATED_DIR).join("lib.rs"),
-        code: generate_index(&index_entries(&modules)),
-    });
-    Ok(out)
+    Output {
+        path: PathBuf::new(),
+        code: generate_index(&entries),
+    }
 }
 
-/// Generated files under `root` that differ from what the generator writes now.
-pub fn stale_files(root: &Path) -> Result<Vec<PathBuf>, TreeError> {
-    Ok(expected_tree(root)?
-        .into_iter()
-        .filter(|o| std::fs::read_to_string(&o.path).ok().as_deref() != Some(o.code.as_str()))
-        .map(|o| o.path)
-        .collect())
+/// Everything under `root/generated/src` as the generator writes it now:
+/// a module for every robot file in `root/robots`, and the index; with the
+/// modules themselves (their operation counts).
+pub fn expected_tree(root: &Path) -> Result<(Vec<RobotModule>, Vec<Output>), TreeError> {
+    let sources = robot_files(root)?;
+    let modules = generate_files(root, &sources)?;
+    let mut index = index(&modules, &sources);
+    index.path = index_path(root);
+    let mut out: Vec<Output> = modules
+        .iter()
+        .map(|m| Output {
+            path: module_path(root, &m.name),
+            code: m.code.clone(),
+        })
+        .collect();
+    out.push(index);
+    Ok((modules, out))
+}
+
+/// Generated modules under `root` that no robot file makes any more.
+pub fn stray_modules(root: &Path, expected: &[Output]) -> std::io::Result<Vec<PathBuf>> {
+    let mut stray = Vec::new();
+    for entry in std::fs::read_dir(root.join(GENERATED_DIR))? {
+        let path = entry?.path();
+        if path.extension().is_some_and(|e| e == "rs") && !expected.iter().any(|o| o.path == path) {
+            stray.push(path);
+        }
+    }
+    stray.sort();
+    Ok(stray)
+}
+
+/// What [`update_tree`] found.
+pub struct Update {
+    /// Every robot's module as generated now.
+    pub modules: Vec<RobotModule>,
+    /// Files that differed (written with [`Mode::Write`]), and stray
+    /// modules no robot file makes (removed with [`Mode::Write`]).
+    pub changed: Vec<PathBuf>,
+}
+
+/// Bring `root/generated/src` up to date with `root/robots` ([`Mode::Write`])
+/// or only compare it ([`Mode::Check`]).
+pub fn update_tree(root: &Path, mode: Mode) -> Result<Update, TreeError> {
+    let (modules, expected) = expected_tree(root)?;
+    let mut changed = Vec::new();
+    for output in &expected {
+        if ensure_file(output, mode)? {
+            changed.push(output.path.clone());
+        }
+    }
+    for path in stray_modules(root, &expected)? {
+        if mode == Mode::Write {
+            std::fs::remove_file(&path)?;
+        }
+        changed.push(path);
+    }
+    Ok(Update { modules, changed })
 }

@@ -5,8 +5,8 @@ use crate::emit::{OpCounts, Store, statements};
 use crate::graph::Graph;
 use crate::sym::{Sym, Trace};
 use kinematics::bundle::{BundleOf, HeadBundleOf, StateOf, bundle, head_bundle};
+use kinematics::quantities::{BUNDLE, Entries, HEAD, Layout, Quantity};
 use kinematics::{Config, ForwardAd, Geometry, all_configs};
-use nalgebra::DMatrix;
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
 
@@ -104,73 +104,42 @@ fn ident(s: &str) -> Ident {
     Ident::new(s, Span::call_site())
 }
 
-fn store_vec(stores: &mut Vec<Store>, field: &str, v: &[Sym]) {
-    let f = ident(field);
-    for (i, s) in v.iter().enumerate() {
-        let k = Literal::usize_unsuffixed(i);
-        stores.push(Store {
-            target: quote!(out.#f[#k]),
-            node: s.0,
-        });
-    }
-}
-
-fn store_mat(stores: &mut Vec<Store>, field: &str, m: &DMatrix<Sym>) {
-    let f = ident(field);
-    for i in 0..m.nrows() {
-        for j in 0..m.ncols() {
-            let (a, b) = (Literal::usize_unsuffixed(i), Literal::usize_unsuffixed(j));
-            stores.push(Store {
-                target: quote!(out.#f[(#a, #b)]),
-                node: m[(i, j)].0,
-            });
+/// The store of every entry of every quantity of `list` (in its shape at
+/// `arg`), as `out.field[i]`, `out.field[(i, j)]` or `out.field`.
+fn stores<A: Copy>(list: &[Quantity<A>], entries: &[&dyn Entries<Sym>], arg: A) -> Vec<Store> {
+    let mut st = Vec::new();
+    for (q, values) in list.iter().zip(entries) {
+        let f = ident(q.field);
+        let (rows, cols) = (q.shape)(arg);
+        for i in 0..rows {
+            for j in 0..cols {
+                let target = match q.layout {
+                    Layout::Vector | Layout::Row => {
+                        let k = Literal::usize_unsuffixed(i + j);
+                        quote!(out.#f[#k])
+                    }
+                    Layout::Matrix => {
+                        let (a, b) = (Literal::usize_unsuffixed(i), Literal::usize_unsuffixed(j));
+                        quote!(out.#f[(#a, #b)])
+                    }
+                    Layout::Scalar => quote!(out.#f),
+                };
+                st.push(Store {
+                    target,
+                    node: values.entry(i, j).0,
+                });
+            }
         }
     }
-}
-
-fn store_scalar(stores: &mut Vec<Store>, field: &str, s: Sym) {
-    let f = ident(field);
-    stores.push(Store {
-        target: quote!(out.#f),
-        node: s.0,
-    });
+    st
 }
 
 fn bundle_stores(b: &BundleOf<Sym>) -> Vec<Store> {
-    let mut st = Vec::new();
-    store_vec(&mut st, "r", &b.r);
-    store_mat(&mut st, "h1", &b.h1);
-    store_mat(&mut st, "h2", &b.h2);
-    store_vec(&mut st, "w_f", &b.w_f);
-    store_mat(&mut st, "g1", &b.g1);
-    store_mat(&mut st, "g2", &b.g2);
-    if !b.r.is_empty() {
-        store_vec(&mut st, "w_r", &b.w_r);
-    }
-    store_mat(&mut st, "je1", &b.je1);
-    store_mat(&mut st, "je2", &b.je2);
-    store_mat(&mut st, "je3", &b.je3);
-    store_mat(&mut st, "a1", &b.a1);
-    store_mat(&mut st, "b1", &b.b1);
-    store_mat(&mut st, "a2", &b.a2);
-    store_mat(&mut st, "b2", &b.b2);
-    store_vec(&mut st, "eta", &b.eta);
-    store_vec(&mut st, "d", &b.d);
-    if b.config != Config::Flat {
-        store_scalar(&mut st, "d_e", b.d_e);
-        store_scalar(&mut st, "v", b.v);
-    }
-    st
+    stores(&BUNDLE, &b.entries(), b.dims)
 }
 
 fn head_stores(h: &HeadBundleOf<Sym>) -> Vec<Store> {
-    let mut st = Vec::new();
-    store_vec(&mut st, "r_h", &h.r_h);
-    store_mat(&mut st, "j_h", &h.j_h);
-    store_vec(&mut st, "d", &h.d);
-    store_scalar(&mut st, "v", h.v);
-    store_vec(&mut st, "eta", &h.eta);
-    st
+    stores(&HEAD, &h.entries(), h.n_h)
 }
 
 fn check_comparisons(function: &str, graph: &Graph) -> Result<(), GenerateError> {

@@ -1,84 +1,95 @@
 //! The head adaptive motion (A-B, §3.2): joints `1 .. 2 n_h` drive `r_h`
 //! to `[r_w, 0, 0]` with wheel `n_h` fixed on the rear plane.
 
+use crate::error::ControlError;
+use crate::messages::{Command, Phase, Status};
+use crate::model::Model;
+use crate::phase::{Cycle, PhaseState, Step};
 use crate::pinv::DampedPinv;
+use crate::straddle::Straddling;
 use crate::target::Ramp;
-use crate::*;
+use kinematics::RobotKinematics;
 use nalgebra::{SMatrix, SVector};
 
-impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>
-    Controller<R, N, NJ, MC>
-{
-    pub(crate) fn head_adaptive(
-        &mut self,
-        m: &Measurement<NJ>,
-    ) -> Result<Command<NJ>, ControlError> {
-        let PhaseState::HeadAdaptive {
+/// The head adaptive motion's state.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct HeadAdaptive {
+    /// Wheel `n_h` on the rear plane, fixed through the motion.
+    w_r: [f64; 3],
+    /// The interpolated target of `r_h`, from its value at the first cycle
+    /// (`None` before it).
+    ramp: Option<Ramp<3>>,
+    /// Since when `r_h` has been within the end tolerance (NaN: not now).
+    close_since: f64,
+}
+
+impl HeadAdaptive {
+    pub fn new(w_r: [f64; 3]) -> Self {
+        HeadAdaptive {
             w_r,
-            mut ramp,
-            started,
-            mut close_since,
-        } = self.phase
-        else {
-            unreachable!()
-        };
-        let g = &self.geometry;
-        let n_h = g.head_adaptive_wheels;
+            ramp: None,
+            close_since: f64::NAN,
+        }
+    }
+
+    pub(crate) fn step<
+        R: RobotKinematics<N, NJ, MC>,
+        const N: usize,
+        const NJ: usize,
+        const MC: usize,
+    >(
+        mut self,
+        cx: &mut Cycle<R, N, NJ, MC>,
+    ) -> Result<Step<NJ>, ControlError> {
+        let (model, m) = (cx.model, cx.m);
+        let p = &model.params;
+        let g = model.geometry();
         // V of the head adaptive motion: the lifting term (38) only (g1 = 0); the
         // joint-limit term would straighten the undulating front part and swing the head.
-        let mut s = self.state([0.0; 3], m.psi, w_r);
+        let mut s = model.state([0.0; 3], m.psi, self.w_r, None);
         s.redundancy.g1 = 0.0;
-        self.robot.evaluate_head(&s, &mut self.head);
-        let r_h: [f64; 3] = self.head.r_h.into();
+        model.robot.evaluate_head(&s, &mut cx.ws.head);
+        let r_h: [f64; 3] = cx.ws.head.r_h.into();
         let r_final = [g.wheel_radius, 0.0, 0.0];
-        if !started {
-            ramp = Ramp::new(
-                r_h,
-                r_final,
-                m.t,
-                self.params.interpolation_time.max(self.ham_time(&r_h)),
-            );
-            self.phase = PhaseState::HeadAdaptive {
-                w_r,
-                ramp,
-                started: true,
-                close_since,
-            };
-        }
-        let (r_hd, r_hd_dot) = ramp.at(m.t, self.params.dt);
-        let close = (r_h[0] - r_final[0]).abs() <= self.params.ham_tolerance[0]
-            && r_h[1].abs() <= self.params.ham_tolerance[1]
-            && r_h[2].abs() <= self.params.ham_tolerance[1];
+        let started = self.ramp.is_some();
+        let ramp = *self.ramp.get_or_insert_with(|| {
+            // d_1 moves at ham_speed, over at least the interpolation time
+            let time = (r_h[0] - g.wheel_radius).abs() / p.ham_speed;
+            Ramp::new(r_h, r_final, m.t, p.interpolation_time.max(time))
+        });
+        let close = (r_h[0] - r_final[0]).abs() <= p.ham_tolerance[0]
+            && r_h[1].abs() <= p.ham_tolerance[1]
+            && r_h[2].abs() <= p.ham_tolerance[1];
         // The motion ends once r_h has stayed within the tolerance for
         // `ham_settle_time` after the interpolation (a single noisy sample
         // inside it is not enough).
         if !(started && ramp.done(m.t) && close) {
-            close_since = f64::NAN;
-        } else if close_since.is_nan() {
-            close_since = m.t;
+            self.close_since = f64::NAN;
+        } else if self.close_since.is_nan() {
+            self.close_since = m.t;
         }
-        if let PhaseState::HeadAdaptive { close_since: c, .. } = &mut self.phase {
-            *c = close_since;
+        if !self.close_since.is_nan() && m.t - self.close_since >= p.ham_settle_time {
+            let w_h = Model::<R, N, NJ, MC>::head_pose(&model.front, m);
+            let straddle = Straddling::enter(cx, w_h, g.head_adaptive_wheels)?;
+            return Ok(Step::Switch(PhaseState::Straddle(straddle)));
         }
-        if !close_since.is_nan() && m.t - close_since >= self.params.ham_settle_time {
-            let w_h = Self::head_pose(&self.front, m);
-            let straddle = Straddling {
-                i_fe: 1,
-                i_re: n_h,
-                front_transition: false,
-                w_h0: w_h,
-                t0: m.t,
-                r_ramp: Ramp::new([0.0; 3], [0.0; 3], m.t, 0.0),
-                psi_ramp: Ramp::new([0.0], [0.0], m.t, 0.0),
-                lift_since: m.t,
-            };
-            self.phase = PhaseState::Straddle(straddle);
-            self.restart_r_ramp(m, w_h)?;
-            let mut cmd = self.straddle(m)?;
-            cmd.status.switched = true;
-            return Ok(cmd);
-        }
-        let k = self.params.k_c;
+        let cmd = self.command(cx, &ramp, r_h)?;
+        Ok(Step::Command(cmd, PhaseState::HeadAdaptive(self)))
+    }
+
+    /// `psi_dot = J_h^+ (r_hd_dot + K_c (r_hd - r_h)) + (I - J_h^+ J_h) k_v eta^T`
+    /// on joints `1 .. 2 n_h`, `cx.ws.head` holding this cycle's evaluation.
+    fn command<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>(
+        &self,
+        cx: &mut Cycle<R, N, NJ, MC>,
+        ramp: &Ramp<3>,
+        r_h: [f64; 3],
+    ) -> Result<Command<NJ>, ControlError> {
+        let (model, m) = (cx.model, cx.m);
+        let p = &model.params;
+        let n_h = model.geometry().head_adaptive_wheels;
+        let (r_hd, r_hd_dot) = ramp.at(m.t, p.dt);
+        let k = p.k_c;
         let y = SVector::<f64, 5>::from([
             r_hd_dot[0] + k[0] * (r_hd[0] - r_h[0]),
             r_hd_dot[1] + k[1] * (r_hd[1] - r_h[1]),
@@ -87,32 +98,22 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             0.0,
         ]);
         let mut j_h = SMatrix::<f64, 5, NJ>::zeros();
-        j_h.fixed_rows_mut::<3>(0).copy_from(&self.head.j_h);
-        let pinv = DampedPinv::<NJ>::new(
-            j_h,
-            3,
-            self.params.dls_threshold,
-            self.params.dls_max_damping,
-        )
-        .map_err(|_| ControlError::Numerical("J_h"))?;
-        let l = self.head.eta * self.params.ham_k_v;
+        j_h.fixed_rows_mut::<3>(0).copy_from(&cx.ws.head.j_h);
+        let pinv = DampedPinv::<NJ>::new(j_h, 3, p.dls_threshold, p.dls_max_damping)
+            .map_err(|_| ControlError::Numerical("J_h"))?;
+        let l = cx.ws.head.eta * p.ham_k_v;
         let rates = pinv.solve(&y) + pinv.null_space(&l);
         let mut psi_dot = [0.0; NJ];
         psi_dot[..2 * n_h].copy_from_slice(&rates.as_slice()[..2 * n_h]);
-        let mut status = self.blank_status(Phase::HeadAdaptive);
+        let mut status = Status::new(Phase::HeadAdaptive);
         status.r_h = r_h;
         status.r_hd = r_hd;
         status.i_fe = 1;
         status.i_re = n_h;
         status.sigma_min = pinv.sigma_min;
         status.damping = pinv.damping;
-        status.w_h = Self::head_pose(&self.rear, m);
+        status.w_h = Model::<R, N, NJ, MC>::head_pose(&model.rear, m);
         status.w_hd = status.w_h;
         Ok(Command { psi_dot, status })
-    }
-
-    /// Interpolation time of the head adaptive motion: `d_1` moves at `ham_speed`.
-    fn ham_time(&self, r_h: &[f64; 3]) -> f64 {
-        (r_h[0] - self.geometry.wheel_radius).abs() / self.params.ham_speed
     }
 }

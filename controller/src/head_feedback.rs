@@ -26,8 +26,11 @@
 //! head offset is the plant's compromise between the contacts, not the
 //! chain's error (fed back there, the estimate wound up on the step down).
 
-use crate::*;
+use crate::error::ControlError;
+use crate::messages::Measurement;
+use crate::model::{Model, Workspace};
 use kinematics::frames::FrontPlane;
+use kinematics::{Config, RobotKinematics};
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 
 /// Largest difference accepted \[m\]: beyond it the sample is not a chain
@@ -44,8 +47,8 @@ const PRIOR_SAMPLES: f64 = 3.0;
 
 /// The estimate `c` \[m\] of the chain's height error at the head.
 #[derive(Clone, Copy, Debug, Default)]
-pub(crate) struct HeadBias {
-    pub c: f64,
+struct HeadBias {
+    c: f64,
     samples: u32,
 }
 
@@ -53,7 +56,7 @@ impl HeadBias {
     /// One update from the chain's head height offset and the measured one,
     /// with gain `max(1/(k + PRIOR_SAMPLES), gain)` (the first samples are
     /// averaged with the prior).
-    pub fn update(&mut self, chain: f64, measured: f64, gain: f64) {
+    fn update(&mut self, chain: f64, measured: f64, gain: f64) {
         let sample = chain - measured;
         // NaN fails the test too
         if sample.abs().partial_cmp(&MAX_SAMPLE) != Some(std::cmp::Ordering::Less) {
@@ -91,94 +94,94 @@ pub(crate) fn offset_plane(
     (origin.into(), [roll, pitch, yaw])
 }
 
-impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>
-    Controller<R, N, NJ, MC>
-{
-    /// The model's head offset `[height, pitch, roll]` from the front plane
-    /// while the feedback is on (straddling with `i_fe = 1`): `[c, 0, 0]`.
-    pub(crate) fn head_offset(&self) -> Option<[f64; 3]> {
-        match self.phase {
-            PhaseState::Straddle(st) if st.i_fe == 1 && self.params.head_feedback > 0.0 => {
-                Some([self.head_bias.c, 0.0, 0.0])
-            }
-            _ => None,
-        }
-    }
+/// The head feedback: its estimate, used while straddling with `i_fe = 1`.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct HeadFeedback {
+    bias: HeadBias,
+}
 
-    /// `(p_front, theta_front)` of the front plane the model uses.
-    pub(crate) fn model_front(
-        &self,
-        w_h: [f64; 3],
-        offset: Option<[f64; 3]>,
-    ) -> ([f64; 3], [f64; 3]) {
-        match offset {
-            None => (self.terrain.p_front, self.terrain.theta_front),
-            Some(o) => offset_plane(&self.front, w_h, self.geometry.wheel_radius, o),
-        }
+impl HeadFeedback {
+    /// The model's head offset `[height, pitch, roll]` from the front plane
+    /// while the feedback is on (gain above 0, straddling with `i_fe = 1`): `[c, 0, 0]`.
+    pub fn offset(&self, i_fe: usize, gain: f64) -> Option<[f64; 3]> {
+        (i_fe == 1 && gain > 0.0).then_some([self.bias.c, 0.0, 0.0])
     }
 
     /// One update of `c` from this cycle's measurement while wheel 1 is
-    /// before the edge, `self.bundle` being evaluated at the present offset;
-    /// then `self.bundle` is evaluated at the new one.
-    pub(crate) fn update_head_bias(
+    /// before the edge, `ws.bundle` being evaluated for `config` at the
+    /// present offset; then `ws.bundle` is evaluated at the new one.
+    pub fn update<
+        R: RobotKinematics<N, NJ, MC>,
+        const N: usize,
+        const NJ: usize,
+        const MC: usize,
+    >(
         &mut self,
+        model: &Model<R, N, NJ, MC>,
+        ws: &mut Workspace<N, NJ, MC>,
         m: &Measurement<NJ>,
         config: Config,
         w_h: [f64; 3],
+        i_fe: usize,
     ) -> Result<(), ControlError> {
-        let Some(offset) = self.head_offset() else {
+        let Some(offset) = self.offset(i_fe, model.params.head_feedback) else {
             return Ok(());
         };
         // w_f: wheel 1 in the front plane's coordinates (x_f < 0: before the edge)
-        if self.bundle.dims.r_len != 3 || self.bundle.w_f[0] >= 0.0 {
+        if ws.bundle.dims.r_len != 3 || ws.bundle.w_f[0] >= 0.0 {
             return Ok(());
         }
-        self.sample_head_bias(m, config, w_h, offset)?;
-        let s = self.state(w_h, m.psi, [0.0; 3]);
-        self.robot.evaluate(config, &s, &mut self.bundle)?;
-        Ok(())
-    }
-
-    /// `delta_m`: the measured head's height above the front plane, less `r_w`.
-    fn measured_head_height(&self, m: &Measurement<NJ>) -> f64 {
-        self.front.height_of(&Vector3::from(m.head_position)) - self.geometry.wheel_radius
-    }
-
-    /// `delta_chain` by one Newton step on `r(offset) = [r_w, 0, 0]` over the
-    /// head's height, pitch and roll, and the update of `c`. `self.bundle`
-    /// holds `r(offset)`. The Jacobian is by forward differences of the
-    /// offset: the generated code differentiates with respect to the joints
-    /// and the in-plane head pose, and a frame moved out of the plane is not
-    /// among its inputs. Its relative error (about 1e-6 on an exactly
-    /// evaluated smooth `r`) is far below the millimetre the estimate is for;
-    /// the cost is three more evaluations a cycle while the feedback runs.
-    fn sample_head_bias(
-        &mut self,
-        m: &Measurement<NJ>,
-        config: Config,
-        w_h: [f64; 3],
-        offset: [f64; 3],
-    ) -> Result<(), ControlError> {
-        const STEP: f64 = 1e-6;
-        let r0 = self.bundle.r;
-        let mut jacobian = Matrix3::zeros();
-        for j in 0..3 {
-            let mut o = offset;
-            o[j] += STEP;
-            let s = self.state_at(w_h, m.psi, Some(o));
-            self.robot.evaluate(config, &s, &mut self.probe)?;
-            jacobian.set_column(j, &((self.probe.r - r0) / STEP));
+        let delta_chain = chain_head_offset(model, ws, m, config, w_h, offset)?;
+        if let Some(delta_chain) = delta_chain {
+            // delta_m: the measured head's height above the front plane, less r_w
+            let measured = model.front.height_of(&Vector3::from(m.head_position))
+                - model.geometry().wheel_radius;
+            self.bias
+                .update(delta_chain, measured, model.params.head_feedback);
         }
-        let Some(inverse) = jacobian.try_inverse() else {
-            return Ok(());
-        };
-        let resting = Vector3::new(self.geometry.wheel_radius, 0.0, 0.0);
-        let delta_chain = Vector3::from(offset) + inverse * (resting - r0);
-        let measured = self.measured_head_height(m);
-        self.head_bias
-            .update(delta_chain[0], measured, self.params.head_feedback);
+        let new_offset = self.offset(i_fe, model.params.head_feedback);
+        let s = model.state(w_h, m.psi, [0.0; 3], new_offset);
+        model.robot.evaluate(config, &s, &mut ws.bundle)?;
         Ok(())
     }
+}
+
+/// `delta_chain` by one Newton step on `r(offset) = [r_w, 0, 0]` over the
+/// head's height, pitch and roll (`None` where its Jacobian is singular).
+/// `ws.bundle` holds `r(offset)`. The Jacobian is by forward differences of
+/// the offset: the generated code differentiates with respect to the joints
+/// and the in-plane head pose, and a frame moved out of the plane is not
+/// among its inputs. Its relative error (about 1e-6 on an exactly evaluated
+/// smooth `r`) is far below the millimetre the estimate is for; the cost is
+/// three more evaluations a cycle while the feedback runs.
+fn chain_head_offset<
+    R: RobotKinematics<N, NJ, MC>,
+    const N: usize,
+    const NJ: usize,
+    const MC: usize,
+>(
+    model: &Model<R, N, NJ, MC>,
+    ws: &mut Workspace<N, NJ, MC>,
+    m: &Measurement<NJ>,
+    config: Config,
+    w_h: [f64; 3],
+    offset: [f64; 3],
+) -> Result<Option<f64>, ControlError> {
+    const STEP: f64 = 1e-6;
+    let r0 = ws.bundle.r;
+    let mut jacobian = Matrix3::zeros();
+    for j in 0..3 {
+        let mut o = offset;
+        o[j] += STEP;
+        let s = model.state(w_h, m.psi, [0.0; 3], Some(o));
+        model.robot.evaluate(config, &s, &mut ws.probe)?;
+        jacobian.set_column(j, &((ws.probe.r - r0) / STEP));
+    }
+    let Some(inverse) = jacobian.try_inverse() else {
+        return Ok(None);
+    };
+    let resting = Vector3::new(model.geometry().wheel_radius, 0.0, 0.0);
+    Ok(Some((Vector3::from(offset) + inverse * (resting - r0))[0]))
 }
 
 #[cfg(test)]

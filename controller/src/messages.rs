@@ -1,5 +1,11 @@
 //! What goes in and out of a control cycle: the measurement, the terrain,
-//! the command and its status.
+//! the command and its status. [`Status`] is the one record of a cycle: the
+//! simulation's log and the line protocol both write it as it is (with the
+//! crate's `serde` feature), so a field added here reaches both.
+
+use crate::record::{Cells, record};
+#[cfg(feature = "serde")]
+use serde::{Deserialize, Serialize};
 
 /// What the controller measures each cycle.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -16,13 +22,31 @@ pub struct Measurement<const NJ: usize> {
 
 /// The terrain: front plane origin and `[roll, pitch, yaw]` (1).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(Serialize, Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub struct Terrain {
     pub p_front: [f64; 3],
     pub theta_front: [f64; 3],
 }
 
+impl Terrain {
+    /// Refuse a terrain the controller cannot work with: not finite, or a
+    /// front plane tilted more than [`crate::MAX_FRONT_TILT_DEG`].
+    pub fn check(&self) -> Result<(), crate::SetupError> {
+        crate::model::front_plane(self).map(|_| ())
+    }
+}
+
 /// Motion phase (MODEL.md §5).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(
+    feature = "serde",
+    derive(Serialize, Deserialize),
+    serde(rename_all = "snake_case")
+)]
 pub enum Phase {
     /// On the rear plane, flat-plane law, toward the edge.
     Approach,
@@ -35,6 +59,15 @@ pub enum Phase {
 }
 
 impl Phase {
+    /// Every phase, in the order a crossing goes through them.
+    pub const ALL: [Phase; 4] = [
+        Phase::Approach,
+        Phase::HeadAdaptive,
+        Phase::Straddle,
+        Phase::OnFront,
+    ];
+
+    /// The phase's name in logs and the line protocol.
     pub fn name(self) -> &'static str {
         match self {
             Phase::Approach => "approach",
@@ -46,62 +79,165 @@ impl Phase {
 
     /// The phase of a [`Phase::name`].
     pub fn from_name(name: &str) -> Option<Phase> {
-        [
-            Phase::Approach,
-            Phase::HeadAdaptive,
-            Phase::Straddle,
-            Phase::OnFront,
-        ]
-        .into_iter()
-        .find(|p| p.name() == name)
+        Phase::ALL.into_iter().find(|p| p.name() == name)
+    }
+
+    /// Head position and attitude are tracked in the front plane's axes ((26) on the front plane).
+    pub fn tracks_head_on_front(self) -> bool {
+        matches!(self, Phase::Straddle | Phase::OnFront)
     }
 }
 
-/// What happened in one cycle, for logs and for a supervisor.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Status {
-    pub phase: Phase,
-    pub i_fe: usize,
-    pub i_re: usize,
-    /// A front-end transition (14)-(18) is under way.
-    pub front_transition: bool,
-    /// A switch of controlled variables happened this cycle.
-    pub switched: bool,
-    /// Head pose in the current plane's axes, and its target.
-    pub w_h: [f64; 3],
-    pub w_hd: [f64; 3],
-    /// `r` and its (interpolated) target; `r_len` entries are meaningful.
-    pub r: [f64; 3],
-    pub r_d: [f64; 3],
-    pub r_len: usize,
-    /// Head adaptive motion: `r_h` and its target.
-    pub r_h: [f64; 3],
-    pub r_hd: [f64; 3],
-    /// Smallest singular value of the task matrix (`H3-tilde`, or `J_h`;
-    /// `f64::MAX` when there is no task, as in (36) and the flat-plane phases),
-    /// and the damping the pseudo-inverse applied (0 away from singularity).
-    pub sigma_min: f64,
-    pub damping: f64,
-    /// Condition number of `A-tilde = [A1; A2 J_e1]` (infinite when singular;
-    /// 0 in the head adaptive motion, where it does not apply).
-    pub cond_a: f64,
-    /// The joint speed limit scaled the command down this cycle.
-    pub speed_limited: bool,
-    /// A joint angle limit clipped the command this cycle.
-    pub angle_limited: bool,
-    /// The controller holds the joints while its observer averages the
-    /// first measurements (`Params::observer_warm_up`).
-    pub warming_up: bool,
-    /// The head feedback's estimate of the chain's height error at the head
-    /// \[m\]: the model's front plane is raised by it (`Params::head_feedback`;
-    /// 0 while the feedback is off).
-    pub head_bias: f64,
+/// `r = [d, a_phi, l_phi]` of (5)-(7) or its target: at the tail `l_phi` is
+/// dropped and only the first `len` values mean anything.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ConnectionVariable {
+    pub values: [f64; 3],
+    pub len: usize,
+}
+
+impl ConnectionVariable {
+    /// The meaningful values.
+    pub fn as_slice(&self) -> &[f64] {
+        &self.values[..self.len]
+    }
+}
+
+record! {
+    /// What happened in one cycle, for logs and for a supervisor. Each field
+    /// names its columns in tabular logs ([`Status::COLUMNS`], SI units in the names).
+    #[derive(Clone, Copy, Debug, PartialEq)]
+    #[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+    pub struct Status {
+        pub phase: Phase => ["phase"],
+        pub i_fe: usize => ["i_fe"],
+        pub i_re: usize => ["i_re"],
+        /// A front-end transition (14)-(18) is under way.
+        pub front_transition: bool => ["front_transition"],
+        /// A switch of controlled variables happened this cycle.
+        pub switched: bool => ["switched"],
+        /// Head pose in the current plane's axes, and its target.
+        pub w_h: [f64; 3] => ["x_h_m", "y_h_m", "theta_h_rad"],
+        pub w_hd: [f64; 3] => ["x_hd_m", "y_hd_m", "theta_hd_rad"],
+        /// `r` and its (interpolated) target.
+        pub r: ConnectionVariable => ["r_d_m", "r_aphi_rad", "r_lphi_rad", "r_len"],
+        pub r_d: ConnectionVariable => ["rd_d_m", "rd_aphi_rad", "rd_lphi_rad", "rd_len"],
+        /// Head adaptive motion: `r_h` and its target.
+        pub r_h: [f64; 3] => ["rh_d1_m", "rh_aphi1_rad", "rh_lphi0_rad"],
+        pub r_hd: [f64; 3] => ["rhd_d1_m", "rhd_aphi1_rad", "rhd_lphi0_rad"],
+        /// Smallest singular value of the task matrix (`H3-tilde`, or `J_h`;
+        /// `f64::MAX` when there is no task, as in (36) and the flat-plane phases),
+        /// and the damping the pseudo-inverse applied (0 away from singularity).
+        pub sigma_min: f64 => ["sigma_min"],
+        pub damping: f64 => ["damping"],
+        /// Condition number of `A-tilde = [A1; A2 J_e1]` (infinite when singular,
+        /// `null` in JSON; 0 in the head adaptive motion, where it does not apply).
+        #[cfg_attr(feature = "serde", serde(with = "null_is_infinite"))]
+        pub cond_a: f64 => ["cond_a"],
+        /// The joint speed limit scaled the command down this cycle.
+        pub speed_limited: bool => ["speed_limited"],
+        /// A joint angle limit clipped the command this cycle.
+        pub angle_limited: bool => ["angle_limited"],
+        /// The task matrix is near singular (damping active) or A-tilde lost
+        /// rank (`cond(A-tilde)` infinite or above 1e8).
+        pub degraded: bool => ["degraded"],
+        /// The head feedback's estimate of the chain's height error at the head
+        /// \[m\]: the model's front plane is raised by it (`Params::head_feedback`;
+        /// 0 while the feedback is off).
+        pub head_bias: f64 => ["head_bias_m"],
+        /// The controller holds the joints while its observer averages the
+        /// first measurements (`Params::observer_warm_up`).
+        pub warming_up: bool => ["warming_up"],
+    }
 }
 
 impl Status {
-    /// The task matrix is near singular (damping active) or A-tilde lost rank.
-    pub fn degraded(&self) -> bool {
+    /// The status of a cycle in `phase` before the phase fills it in.
+    pub fn new(phase: Phase) -> Status {
+        Status {
+            phase,
+            i_fe: 0,
+            i_re: 0,
+            front_transition: false,
+            switched: false,
+            w_h: [0.0; 3],
+            w_hd: [0.0; 3],
+            r: ConnectionVariable::default(),
+            r_d: ConnectionVariable::default(),
+            r_h: [0.0; 3],
+            r_hd: [0.0; 3],
+            sigma_min: f64::MAX,
+            damping: 0.0,
+            cond_a: 0.0,
+            speed_limited: false,
+            angle_limited: false,
+            degraded: false,
+            head_bias: 0.0,
+            warming_up: false,
+        }
+    }
+
+    /// Does the control scheme rest wheel `k` (1-based) on the ground in
+    /// this cycle? Every wheel in the flat-plane phases; wheels `n_h..n` in
+    /// the head adaptive motion; while straddling the front-plane part's
+    /// wheels `1..=i_fe` and the rear-plane part's `i_re..` (the connection
+    /// part's inner wheels are lifted).
+    pub fn rests_wheel(&self, k: usize) -> bool {
+        match self.phase {
+            Phase::Approach | Phase::OnFront => true,
+            Phase::HeadAdaptive => k >= self.i_re,
+            Phase::Straddle => k <= self.i_fe || k >= self.i_re,
+        }
+    }
+
+    /// Whether the task matrix is near singular or A-tilde lost rank (what
+    /// [`Status::degraded`] records).
+    pub(crate) fn is_degraded(&self) -> bool {
         self.damping > 0.0 || !self.cond_a.is_finite() || self.cond_a > 1e8
+    }
+}
+
+/// JSON has no infinity: a singular A-tilde's condition number is `null`.
+#[cfg(feature = "serde")]
+mod null_is_infinite {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
+        if x.is_finite() {
+            s.serialize_f64(*x)
+        } else {
+            s.serialize_none()
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::INFINITY))
+    }
+}
+
+#[cfg(feature = "serde")]
+impl Serialize for ConnectionVariable {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        self.as_slice().serialize(s)
+    }
+}
+
+#[cfg(feature = "serde")]
+impl<'de> Deserialize<'de> for ConnectionVariable {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let v = Vec::<f64>::deserialize(d)?;
+        if v.len() > 3 {
+            return Err(serde::de::Error::invalid_length(
+                v.len(),
+                &"at most 3 numbers",
+            ));
+        }
+        let mut values = [0.0; 3];
+        values[..v.len()].copy_from_slice(&v);
+        Ok(ConnectionVariable {
+            values,
+            len: v.len(),
+        })
     }
 }
 

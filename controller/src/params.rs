@@ -1,10 +1,17 @@
 //! Controller parameters: Table 1 of the paper plus the choices it leaves open.
 
-use kinematics::Redundancy;
+use kinematics::{Geometry, Redundancy};
 
-/// Every number the controller uses. Scenario files fill it; see
-/// `scenarios/condition1.toml` for each field's meaning and default.
+/// Every number the controller uses. A scenario file's `[controller]` table
+/// deserialises into it (with the crate's `serde` feature; the fields marked
+/// optional may be left out); see `scenarios/condition1.toml` for each
+/// field's meaning. [`Params::check`] is where every value is validated.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub struct Params {
     /// Control cycle \[s\] (0.2 in the paper).
     pub dt: f64,
@@ -14,8 +21,11 @@ pub struct Params {
     pub k_c: [f64; 3],
     /// `k_v` of the redundancy term `l = k_v eta^T`.
     pub k_v: f64,
-    /// `d_d`, `d_r`, `g1`, `g2` of (37)-(39).
-    pub redundancy: Redundancy,
+    /// `d_d` \[m\], `d_r` \[m\], `g1`, `g2` of (37)-(39).
+    pub d_d: f64,
+    pub d_r: f64,
+    pub g1: f64,
+    pub g2: f64,
     /// `n_c_min`, `n_c_max` of (12), (15).
     pub n_c_min: usize,
     pub n_c_max: usize,
@@ -28,7 +38,9 @@ pub struct Params {
     pub period: f64,
     pub theta_hd: f64,
     /// Phase of the wave (46) at the start of the approach \[rad\]: the approach
-    /// target continues the path the body lies on.
+    /// target continues the path the body lies on. A scenario sets it from
+    /// its initial pose (`initial.wave_phase`), not from `[controller]`.
+    #[cfg_attr(feature = "serde", serde(skip))]
     pub approach_phase: f64,
     /// Time over which a target is interpolated after a switch \[s\].
     pub interpolation_time: f64,
@@ -46,17 +58,21 @@ pub struct Params {
     pub ham_speed: f64,
     pub ham_tolerance: [f64; 2],
     /// ... for at least this long \[s\].
+    #[cfg_attr(feature = "serde", serde(default))]
     pub ham_settle_time: f64,
     /// Gain of the joint-angle observer (1: use the encoders as they are).
+    #[cfg_attr(feature = "serde", serde(default = "one"))]
     pub joint_filter: f64,
     /// For this long after the first measurement \[s\] the controller holds
     /// the joints still while the observer averages the measurements (0: none).
+    #[cfg_attr(feature = "serde", serde(default))]
     pub observer_warm_up: f64,
     /// Gain holding the pitch joints of the flat parts at zero \[1/s\].
     pub k_hold: f64,
     /// Pitch joints of the flat parts within this of zero are left alone
     /// \[rad\] (0: always held, as the paper). Under encoder noise the hold
     /// would otherwise move joints that are at zero by the noise.
+    #[cfg_attr(feature = "serde", serde(default))]
     pub hold_deadband: f64,
     /// Gain of the head height feedback (0: off, as the paper; README "Bad
     /// input and faults"): while wheel 1 is cantilevered before the edge, the
@@ -64,6 +80,7 @@ pub struct Params {
     /// estimated joints put the head and the measured head height, is
     /// low-passed with this gain per cycle (the first samples averaged with a
     /// prior of zero) and raises the model's front plane until `i_fe = 2`.
+    #[cfg_attr(feature = "serde", serde(default))]
     pub head_feedback: f64,
     /// Damped least squares: damping starts when the smallest singular value
     /// falls below `dls_threshold` and reaches `dls_max_damping` at zero.
@@ -79,12 +96,10 @@ impl Params {
             k_p: [1.0; 3],
             k_c: [1.0; 3],
             k_v: 3.0,
-            redundancy: Redundancy {
-                d_d: 0.272,
-                d_r: 0.272,
-                g1: 0.7,
-                g2: 0.3,
-            },
+            d_d: 0.272,
+            d_r: 0.272,
+            g1: 0.7,
+            g2: 0.3,
             n_c_min: 3,
             n_c_max: 4,
             eps_d: 0.029,
@@ -138,47 +153,58 @@ impl Params {
         }
     }
 
-    /// Refuse parameters the controller cannot run with.
-    pub fn check(&self) -> Result<(), crate::SetupError> {
-        let bad = |name: &'static str, reason: &str| {
-            Err(crate::SetupError::Parameter {
-                name,
-                reason: reason.to_string(),
-            })
-        };
+    /// `d_d`, `d_r`, `g1`, `g2` as the kinematics take them.
+    pub fn redundancy(&self) -> Redundancy {
+        Redundancy {
+            d_d: self.d_d,
+            d_r: self.d_r,
+            g1: self.g1,
+            g2: self.g2,
+        }
+    }
+
+    /// Refuse parameters the controller cannot run with on a robot of
+    /// `geometry`: the only validator of controller values (a scenario
+    /// file's `[controller]` table is checked here too).
+    pub fn check(&self, geometry: &Geometry) -> Result<(), crate::SetupError> {
+        let bad =
+            |name: &'static str, reason: String| Err(crate::SetupError::Parameter { name, reason });
         let positive = [
             ("dt", self.dt),
-            ("k_p", self.k_p[0].min(self.k_p[1]).min(self.k_p[2])),
-            ("k_c", self.k_c[0].min(self.k_c[1]).min(self.k_c[2])),
-            ("period", self.period),
+            ("d_d", self.d_d),
+            ("d_r", self.d_r),
+            ("g1", self.g1),
+            ("g2", self.g2),
             ("eps_psi", self.eps_psi),
+            ("v_p", self.v_p),
+            ("period", self.period),
             ("ham_speed", self.ham_speed),
             ("dls_threshold", self.dls_threshold),
-            ("d_r", self.redundancy.d_r),
-            ("g1 + g2", self.redundancy.g1 + self.redundancy.g2),
-        ];
+        ]
+        .into_iter()
+        .chain(self.k_p.map(|k| ("k_p", k)))
+        .chain(self.k_c.map(|k| ("k_c", k)))
+        .chain(self.ham_tolerance.map(|k| ("ham_tolerance", k)));
         for (name, v) in positive {
             if !(v.is_finite() && v > 0.0) {
-                return bad(name, "must be finite and positive");
+                return bad(name, format!("must be finite and positive, found {v}"));
             }
         }
         let non_negative = [
             ("k_v", self.k_v),
+            ("amplitude", self.amplitude),
+            ("interpolation_time", self.interpolation_time),
+            ("lift_ramp_time", self.lift_ramp_time),
             ("ham_k_v", self.ham_k_v),
+            ("ham_settle_time", self.ham_settle_time),
             ("k_hold", self.k_hold),
             ("hold_deadband", self.hold_deadband),
             ("observer_warm_up", self.observer_warm_up),
-            ("interpolation_time", self.interpolation_time),
-            ("lift_ramp_time", self.lift_ramp_time),
             ("dls_max_damping", self.dls_max_damping),
-            ("v_p", self.v_p),
-            ("amplitude", self.amplitude),
-            ("g1", self.redundancy.g1),
-            ("g2", self.redundancy.g2),
         ];
         for (name, v) in non_negative {
             if !(v.is_finite() && v >= 0.0) {
-                return bad(name, "must be finite and not negative");
+                return bad(name, format!("must be finite and not negative, found {v}"));
             }
         }
         for (name, v) in [
@@ -186,24 +212,46 @@ impl Params {
             ("theta_hd", self.theta_hd),
             ("approach_phase", self.approach_phase),
             ("ham_start_distance", self.ham_start_distance),
-            ("d_d", self.redundancy.d_d),
         ] {
             if !v.is_finite() {
-                return bad(name, "must be finite");
+                return bad(name, format!("must be finite, found {v}"));
             }
         }
         if !(self.joint_filter > 0.0 && self.joint_filter <= 1.0) {
-            return bad("joint_filter", "must be in (0, 1]");
+            return bad(
+                "joint_filter",
+                format!("must be in (0, 1], found {}", self.joint_filter),
+            );
         }
         if !(0.0..=1.0).contains(&self.head_feedback) {
-            return bad("head_feedback", "must be in [0, 1]");
+            return bad(
+                "head_feedback",
+                format!("must be in [0, 1], found {}", self.head_feedback),
+            );
         }
-        if !(self.ham_tolerance.iter().all(|t| t.is_finite() && *t > 0.0)) {
-            return bad("ham_tolerance", "must be finite and positive");
+        if self.n_c_max != geometry.max_connection_wheels {
+            return bad(
+                "n_c_max",
+                format!(
+                    "must equal the robot file's max_connection_wheels = {} (the kinematics were generated up to it), found {}",
+                    geometry.max_connection_wheels, self.n_c_max
+                ),
+            );
         }
         if self.n_c_min < 2 || self.n_c_min > self.n_c_max {
-            return bad("n_c_min", "must be from 2 to n_c_max");
+            return bad(
+                "n_c_min",
+                format!(
+                    "must be from 2 to n_c_max = {}, found {}",
+                    self.n_c_max, self.n_c_min
+                ),
+            );
         }
         Ok(())
     }
+}
+
+#[cfg(feature = "serde")]
+fn one() -> f64 {
+    1.0
 }

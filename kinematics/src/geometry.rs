@@ -5,6 +5,7 @@
 //! must be given. Unknown fields are refused, so a misspelt key cannot be
 //! silently ignored.
 
+use crate::file::{FileError, from_toml, read_text};
 use serde::Deserialize;
 use std::fmt;
 use std::path::Path;
@@ -30,49 +31,6 @@ pub struct Geometry {
     pub head_adaptive_wheels: usize,
 }
 
-/// A robot file that cannot be used: which file, which field, and why.
-/// `field` is `(file)` when the file cannot be read and `(syntax)` when it
-/// is not valid TOML.
-#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("{}", show_error(file, field, reason))]
-pub struct GeometryError {
-    pub file: String,
-    pub field: String,
-    pub reason: String,
-}
-
-/// `FILE: field `F`: reason`, or without the field for the whole file or its syntax.
-pub fn show_error(file: &str, field: &str, reason: &str) -> String {
-    match field {
-        "(file)" => format!("{file}: {reason}"),
-        "(syntax)" => format!("{file}: {reason}"),
-        _ => format!("{file}: field `{field}`: {reason}"),
-    }
-}
-
-/// `line L, column C` of byte `at` in `text` (1-based).
-pub fn line_column(text: &str, at: usize) -> String {
-    let before = text.get(..at).unwrap_or(text);
-    let line = before.matches('\n').count() + 1;
-    let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
-    format!("line {line}, column {column}")
-}
-
-/// A hint when a file of one kind is given where another is expected.
-pub fn kind_hint(text: &str, expected: &str) -> &'static str {
-    let robot = text.contains("max_connection_wheels") || text.contains("wheel_radius");
-    let scenario = text.contains("[controller]") || text.contains("[terrain]");
-    match expected {
-        "robot" if scenario => {
-            " (this looks like a scenario file; give the robot file it names, e.g. robots/paper.toml)"
-        }
-        "scenario" if robot && !scenario => {
-            " (this looks like a robot file; give a scenario file, e.g. scenarios/condition1.toml)"
-        }
-        _ => "",
-    }
-}
-
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawGeometry {
@@ -89,37 +47,16 @@ struct RawGeometry {
 
 impl Geometry {
     /// Read and validate a robot file.
-    pub fn from_file(path: impl AsRef<Path>) -> Result<Geometry, GeometryError> {
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Geometry, FileError> {
         let (file, text) = read_text(path.as_ref())?;
         Geometry::from_toml(&text, &file)
     }
 
     /// Parse and validate robot-file text; `file` names it in errors.
-    pub fn from_toml(text: &str, file: &str) -> Result<Geometry, GeometryError> {
-        let raw: RawGeometry = toml::from_str(text).map_err(|e| toml_error(file, text, &e))?;
-        let err = |field: &str, reason: String| GeometryError {
-            file: file.to_string(),
-            field: field.to_string(),
-            reason,
-        };
-        let valid_name = raw
-            .name
-            .chars()
-            .next()
-            .is_some_and(|c| c.is_ascii_lowercase())
-            && raw
-                .name
-                .chars()
-                .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_');
-        if !valid_name {
-            return Err(err(
-                "name",
-                format!(
-                    "{:?} is not a module name: use lowercase letters, digits and `_`, starting with a letter",
-                    raw.name
-                ),
-            ));
-        }
+    pub fn from_toml(text: &str, file: &str) -> Result<Geometry, FileError> {
+        let raw: RawGeometry = from_toml(text, file)?;
+        let err = |key: &str, reason: String| FileError::at_key(file, text, key, reason);
+        check_name(&raw.name).map_err(|r| err("name", r))?;
         if !(2..=64).contains(&raw.wheels) {
             return Err(err(
                 "wheels",
@@ -127,43 +64,8 @@ impl Geometry {
             ));
         }
         let n = raw.wheels as usize;
-        let links = match (raw.link_length, raw.link_lengths) {
-            (Some(_), Some(_)) => {
-                return Err(err(
-                    "link_length",
-                    "give either `link_length` or `link_lengths`, not both".into(),
-                ));
-            }
-            (None, None) => {
-                return Err(err(
-                    "link_lengths",
-                    format!(
-                        "missing: give `link_lengths` ({} values) or `link_length`",
-                        2 * n
-                    ),
-                ));
-            }
-            (Some(l), None) => {
-                positive(l).map_err(|r| err("link_length", r))?;
-                vec![l; 2 * n]
-            }
-            (None, Some(ls)) => {
-                if ls.len() != 2 * n {
-                    return Err(err(
-                        "link_lengths",
-                        format!(
-                            "expected {} values (2n links for wheels = {n}), found {}",
-                            2 * n,
-                            ls.len()
-                        ),
-                    ));
-                }
-                for (i, &l) in ls.iter().enumerate() {
-                    positive(l).map_err(|r| err("link_lengths", format!("link {}: {r}", i + 1)))?;
-                }
-                ls
-            }
-        };
+        let (key, links) = link_lengths(raw.link_length, raw.link_lengths, n);
+        let links = links.map_err(|r| err(key, r))?;
         positive(raw.wheel_radius).map_err(|r| err("wheel_radius", r))?;
         positive(raw.joint_limit).map_err(|r| err("joint_limit", r))?;
         if raw.joint_limit >= std::f64::consts::PI {
@@ -220,16 +122,56 @@ impl Geometry {
     }
 }
 
-/// A configuration file's name (as shown in errors) and text.
-pub fn read_text(path: &Path) -> Result<(String, String), GeometryError> {
-    let file = path.display().to_string();
-    match std::fs::read_to_string(path) {
-        Ok(text) => Ok((file, text)),
-        Err(e) => Err(GeometryError {
-            file,
-            field: "(file)".into(),
-            reason: format!("cannot read: {e}"),
-        }),
+/// A robot's name is the name of its generated module: `[a-z][a-z0-9_]*`.
+fn check_name(name: &str) -> Result<(), String> {
+    let valid = name.chars().next().is_some_and(|c| c.is_ascii_lowercase())
+        && name
+            .chars()
+            .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_');
+    if valid {
+        Ok(())
+    } else {
+        Err(format!(
+            "{name:?} is not a module name: use lowercase letters, digits and `_`, starting with a letter"
+        ))
+    }
+}
+
+/// The `2n` link lengths from exactly one of `link_length` and
+/// `link_lengths`, or the key at fault and why.
+fn link_lengths(
+    one: Option<f64>,
+    each: Option<Vec<f64>>,
+    n: usize,
+) -> (&'static str, Result<Vec<f64>, String>) {
+    match (one, each) {
+        (Some(_), Some(_)) => (
+            "link_length",
+            Err("give either `link_length` or `link_lengths`, not both".into()),
+        ),
+        (None, None) => (
+            "link_lengths",
+            Err(format!(
+                "missing: give `link_lengths` ({} values) or `link_length`",
+                2 * n
+            )),
+        ),
+        (Some(l), None) => ("link_length", positive(l).map(|()| vec![l; 2 * n])),
+        (None, Some(ls)) if ls.len() != 2 * n => (
+            "link_lengths",
+            Err(format!(
+                "expected {} values (2n links for wheels = {n}), found {}",
+                2 * n,
+                ls.len()
+            )),
+        ),
+        (None, Some(ls)) => {
+            let bad = ls
+                .iter()
+                .enumerate()
+                .find_map(|(i, &l)| positive(l).err().map(|r| format!("link {}: {r}", i + 1)));
+            ("link_lengths", bad.map_or(Ok(ls), Err))
+        }
     }
 }
 
@@ -239,52 +181,6 @@ fn positive(v: f64) -> Result<(), String> {
     } else {
         Err(format!("must be finite and positive, found {v}"))
     }
-}
-
-/// Turn a TOML/serde error into file + field + reason.
-pub fn toml_error(file: &str, text: &str, e: &toml::de::Error) -> GeometryError {
-    let msg = e.message().to_string();
-    let field = field_of_message(&msg)
-        .or_else(|| e.span().and_then(|s| key_at(text, s.start)))
-        .unwrap_or_else(|| "(syntax)".to_string());
-    let location = e
-        .span()
-        .map(|s| format!(" ({})", line_column(text, s.start)))
-        .unwrap_or_default();
-    let what = if field == "(syntax)" {
-        "not valid TOML: "
-    } else {
-        ""
-    };
-    GeometryError {
-        file: file.to_string(),
-        field,
-        reason: format!("{what}{msg}{location}{}", kind_hint(text, "robot")),
-    }
-}
-
-/// The key of the `key = value` line holding byte `at`.
-fn key_at(text: &str, at: usize) -> Option<String> {
-    let line_start = text.get(..at)?.rfind('\n').map_or(0, |i| i + 1);
-    let line = text[line_start..].lines().next()?;
-    let key = line.split('=').next()?.trim();
-    (is_field_name(key) && line.contains('=')).then(|| key.to_string())
-}
-
-/// A (dotted) key, as opposed to a parser's token such as `=` or `]`.
-pub fn is_field_name(s: &str) -> bool {
-    !s.is_empty()
-        && s.chars()
-            .all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c))
-}
-
-/// serde names the field in backquotes: "missing field `x`", "unknown field `y`, expected ...".
-/// (A parser's "expected `=`" names no field: only identifiers count.)
-pub fn field_of_message(msg: &str) -> Option<String> {
-    let start = msg.find('`')? + 1;
-    let len = msg[start..].find('`')?;
-    let name = &msg[start..start + len];
-    is_field_name(name).then(|| name.to_string())
 }
 
 impl fmt::Display for Geometry {

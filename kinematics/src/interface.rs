@@ -15,6 +15,7 @@
 use crate::bundle::{BundleOf, HeadBundleOf, StateOf};
 use crate::config::{Config, Dims};
 use crate::geometry::Geometry;
+use crate::quantities::{BUNDLE, Entries, EntriesMut, HEAD};
 use nalgebra::{SMatrix, SVector};
 
 /// Redundancy constants of (37)-(39).
@@ -140,38 +141,23 @@ impl<const N: usize, const MC: usize> Bundle<N, MC> {
             .chain((0..self.dims.m_c).map(move |c| self.h2[(row, c)]))
     }
 
-    /// Copy a model bundle (run-time AD or finite differences) into fixed storage.
+    /// Copy a model bundle (run-time AD or finite differences) into fixed
+    /// storage: each quantity of [`crate::quantities::BUNDLE`] within its shape.
     pub fn fill_from(&mut self, m: &BundleOf<f64>) {
         self.begin(m.config);
-        let copy = |dst: &mut [f64], src: &[f64]| dst[..src.len()].copy_from_slice(src);
-        copy(self.r.as_mut_slice(), &m.r);
-        copy(self.eta.as_mut_slice(), &m.eta);
-        copy(self.d.as_mut_slice(), &m.d);
-        self.w_f = SVector::from(m.w_f);
-        self.w_r = SVector::from(m.w_r);
-        self.d_e = m.d_e;
-        self.v = m.v;
-        fn block<const R: usize, const C: usize>(
-            dst: &mut SMatrix<f64, R, C>,
-            src: &nalgebra::DMatrix<f64>,
-        ) {
-            for i in 0..src.nrows() {
-                for j in 0..src.ncols() {
-                    dst[(i, j)] = src[(i, j)];
-                }
-            }
+        let dims = self.dims;
+        for ((q, dst), src) in BUNDLE.iter().zip(self.entries_mut()).zip(m.entries()) {
+            copy_entries((q.shape)(dims), dst, src);
         }
-        block(&mut self.h1, &m.h1);
-        block(&mut self.h2, &m.h2);
-        block(&mut self.g1, &m.g1);
-        block(&mut self.g2, &m.g2);
-        block(&mut self.je1, &m.je1);
-        block(&mut self.je2, &m.je2);
-        block(&mut self.je3, &m.je3);
-        block(&mut self.a1, &m.a1);
-        block(&mut self.b1, &m.b1);
-        block(&mut self.a2, &m.a2);
-        block(&mut self.b2, &m.b2);
+    }
+}
+
+/// Copy the `(rows, columns)` entries of `src` into `dst`.
+fn copy_entries(shape: (usize, usize), dst: &mut dyn EntriesMut, src: &dyn Entries<f64>) {
+    for i in 0..shape.0 {
+        for j in 0..shape.1 {
+            dst.set_entry(i, j, src.entry(i, j));
+        }
     }
 }
 
@@ -201,14 +187,8 @@ impl<const N: usize, const NJ: usize> Default for HeadBundle<N, NJ> {
 impl<const N: usize, const NJ: usize> HeadBundle<N, NJ> {
     pub fn fill_from(&mut self, m: &HeadBundleOf<f64>) {
         *self = Self::default();
-        self.r_h = SVector::from(m.r_h);
-        self.v = m.v;
-        self.d.as_mut_slice()[..m.d.len()].copy_from_slice(&m.d);
-        self.eta.as_mut_slice()[..m.eta.len()].copy_from_slice(&m.eta);
-        for i in 0..3 {
-            for j in 0..m.j_h.ncols() {
-                self.j_h[(i, j)] = m.j_h[(i, j)];
-            }
+        for ((q, dst), src) in HEAD.iter().zip(self.entries_mut()).zip(m.entries()) {
+            copy_entries((q.shape)(m.n_h), dst, src);
         }
     }
 }

@@ -10,16 +10,19 @@ pub mod body;
 pub mod bundle;
 pub mod config;
 pub mod differentiate;
+pub mod file;
 pub mod frames;
 pub mod geometry;
 pub mod interface;
 pub mod model;
+pub mod quantities;
 pub mod runtime;
 
 pub use bundle::{BundleOf, HeadBundleOf, StateOf};
 pub use config::{Config, Dims, all_configs};
 pub use differentiate::{Differentiator, FiniteDifference, ForwardAd};
-pub use geometry::{Geometry, GeometryError};
+pub use file::FileError;
+pub use geometry::Geometry;
 pub use interface::{Bundle, HeadBundle, Redundancy, RobotKinematics, State, UnsupportedConfig};
 pub use runtime::ModelRobot;
 

@@ -1,6 +1,6 @@
 //! Robot files: the checked-in ones load; bad ones are refused with file, field and reason.
 
-use kinematics::{Geometry, GeometryError};
+use kinematics::{FileError, Geometry};
 
 const GOOD: &str = r#"
 name = "demo"
@@ -13,14 +13,22 @@ max_connection_wheels = 3
 head_adaptive_wheels = 2
 "#;
 
-fn refused(text: &str) -> GeometryError {
+fn refused(text: &str) -> FileError {
     Geometry::from_toml(text, "robots/bad.toml").expect_err("must be refused")
 }
 
 fn expect(text: &str, field: &str, reason_has: &str) {
     let e = refused(text);
     assert_eq!(e.file, "robots/bad.toml");
-    assert_eq!(e.field, field, "{e}");
+    assert_eq!(e.key.as_deref(), Some(field), "{e}");
+    // where the key is written, the error points at its line
+    if let Some(written) = text
+        .lines()
+        .position(|l| l.starts_with(&format!("{field} =")))
+    {
+        let at = e.location.expect("a location");
+        assert_eq!(at.line, written + 1, "{e}");
+    }
     assert!(
         e.reason.contains(reason_has),
         "reason {:?} lacks {reason_has:?}",

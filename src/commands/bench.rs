@@ -97,16 +97,21 @@ fn control_step_time<
     let rows = snakecross::sim::run::run(sc, Default::default())?.rows;
     let first = rows
         .iter()
-        .position(|r| r.phase == "straddle")
-        .ok_or_else(|| anyhow!("{}: the run never reaches the straddle phase", sc.file))?;
+        .position(|r| r.status.phase == controller::Phase::Straddle)
+        .ok_or_else(|| {
+            anyhow!(
+                "{}: the run never reaches the straddle phase",
+                sc.setup.file
+            )
+        })?;
     let start = first + 10;
     let stop = (start + 8).min(rows.len());
-    let m = |r: &snakecross::sim::log::Row| r.measurement::<NJ>();
+    let m = |r: &snakecross::sim::log::Row| r.as_measurement::<NJ>();
     let terrain = Terrain {
-        p_front: sc.p_front,
-        theta_front: sc.theta_front,
+        p_front: sc.setup.terrain.p_front,
+        theta_front: sc.setup.terrain.theta_front,
     };
-    let mut ctl = Controller::<_, N, NJ, MC>::new(robot, sc.params, terrain)?;
+    let mut ctl = Controller::<_, N, NJ, MC>::new(robot, sc.setup.params, terrain)?;
     for r in &rows[..start] {
         ctl.step(&m(r))?;
     }
@@ -222,7 +227,11 @@ impl RobotVisitor for Timings {
         );
         if let Some(sc) = &self.scenario {
             let t = control_step_time(robot, sc)?;
-            println!("\ncontrol step ({}): {:.2} us (median)", sc.file, t / 1e3);
+            println!(
+                "\ncontrol step ({}): {:.2} us (median)",
+                sc.setup.file,
+                t / 1e3
+            );
         }
         Ok(())
     }

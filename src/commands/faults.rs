@@ -196,7 +196,7 @@ pub fn run_table(root: &Path) -> Result<()> {
                     seed,
                     ..case.faults.clone()
                 };
-                sc.params = (case.counter)(sc.params);
+                sc.setup.params = (case.counter)(sc.setup.params);
                 let r = run(&sc, RunOptions::default())?;
                 let m = &r.metrics;
                 out.runs += 1;

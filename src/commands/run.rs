@@ -12,7 +12,7 @@ pub fn run(root: &Path, scenario: &Path, out: Option<PathBuf>) -> Result<()> {
     }
     println!(
         "scenario {} ({}), robot {}, {} s simulated",
-        sc.name, sc.file, sc.geometry.name, sc.duration
+        sc.name, sc.setup.file, sc.setup.geometry.name, sc.duration
     );
     // Ctrl-C stops the run at the end of a cycle; the log is closed with `# end: interrupted`
     ctrlc::set_handler(|| {
@@ -27,7 +27,7 @@ pub fn run(root: &Path, scenario: &Path, out: Option<PathBuf>) -> Result<()> {
             progress: true,
         },
     )?;
-    let summary = result.metrics.summary(&sc.geometry);
+    let summary = result.metrics.summary(&sc.setup.geometry);
     println!(
         "run {} after {} cycles ({:.1} s wall)",
         result.ended,
@@ -36,8 +36,9 @@ pub fn run(root: &Path, scenario: &Path, out: Option<PathBuf>) -> Result<()> {
     );
     print!("{summary}");
     snakecross::sim::log::write_atomic(&sc.output.join("summary.txt"), summary.as_bytes())?;
-    let front = kinematics::frames::FrontPlane::new(sc.p_front, sc.theta_front);
-    snakecross::sim::plot::all(&sc.output, &sc.geometry, &front, &result.rows)
+    let front =
+        kinematics::frames::FrontPlane::new(sc.setup.terrain.p_front, sc.setup.terrain.theta_front);
+    snakecross::sim::plot::all(&sc.output, &sc.setup.geometry, &front, &result.rows)
         .map_err(|e| anyhow::anyhow!("plotting: {e}"))?;
     println!("outputs in {}", sc.output.display());
     Ok(())

@@ -49,6 +49,40 @@ impl Faults {
         *self == Faults::default()
     }
 
+    /// Refuse faults that cannot be injected: the key at fault and why.
+    pub fn check(&self) -> Result<(), (&'static str, String)> {
+        for (key, v) in [
+            ("faults.head_position_noise", self.head_position_noise),
+            ("faults.head_angle_noise", self.head_angle_noise),
+            ("faults.joint_noise", self.joint_noise),
+            ("faults.slip_duration", self.slip_duration),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err((key, format!("must be finite and not negative, found {v}")));
+            }
+        }
+        for (key, v) in [
+            ("faults.p_front_error", &self.p_front_error[..]),
+            ("faults.theta_front_error", &self.theta_front_error[..]),
+            ("faults.slip_start", &[self.slip_start][..]),
+            ("faults.slip_speed", &[self.slip_speed][..]),
+        ] {
+            if !v.iter().all(|x| x.is_finite()) {
+                return Err((key, format!("must be finite, found {v:?}")));
+            }
+        }
+        if !(self.servo_error.is_finite() && self.servo_error.abs() < 1.0) {
+            return Err((
+                "faults.servo_error",
+                format!(
+                    "must be finite and within (-1, 1), found {}",
+                    self.servo_error
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     /// Is wheel `k` slipping at time `t`? Its lateral speed if so.
     pub fn slip(&self, k: usize, t: f64) -> Option<f64> {
         (self.slip_wheel == k && t >= self.slip_start && t < self.slip_start + self.slip_duration)

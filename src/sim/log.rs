@@ -1,58 +1,82 @@
 //! The per-cycle log: one CSV row per control cycle, SI units in the column
 //! names. Written to a temporary name and renamed when complete.
 
+use controller::record::Cells;
+use controller::{Measurement, Phase, Status};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-/// One control cycle.
-#[derive(Clone, Debug, Default, PartialEq)]
+/// One control cycle: the controller's status, what the plant measured,
+/// the command, and the plant's own state.
+#[derive(Clone, Debug, PartialEq)]
 pub struct Row {
     pub t: f64,
-    pub phase: String,
-    pub i_fe: usize,
-    pub i_re: usize,
-    pub front_transition: bool,
-    pub switched: bool,
-    pub w_h: [f64; 3],
-    pub w_hd: [f64; 3],
-    pub r: [f64; 3],
-    pub r_d: [f64; 3],
-    pub r_len: usize,
-    pub r_h: [f64; 3],
-    pub r_hd: [f64; 3],
+    pub status: Status,
+    pub measurement: Sensed,
+    /// The joint rates commanded \[rad/s\].
+    pub command: Vec<f64>,
+    pub plant: PlantState,
+}
+
+/// What the plant measured this cycle, before any fault: the true head
+/// pose and joint angles.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sensed {
+    pub head_position: [f64; 3],
+    /// The head link's frame `R_1`, row-major.
+    pub head_frame: [f64; 9],
     pub psi: Vec<f64>,
-    pub psi_dot: Vec<f64>,
-    /// True head position and head-link frame (row-major) of the plant.
-    pub head: [f64; 3],
-    pub r1: [f64; 9],
+}
+
+/// The plant over the cycle after the command.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlantState {
+    /// Smallest clearance of the body and the link it is on.
     pub min_clearance: f64,
     pub clearance_link: usize,
-    pub sigma_min: f64,
-    pub damping: f64,
-    pub cond_a: f64,
+    /// Residual of the wheel constraints \[m/s\].
     pub skid: f64,
-    /// Grounded wheels during the cycle after the command, `1` per wheel on the ground.
-    pub grounded: String,
-    pub speed_limited: bool,
-    pub angle_limited: bool,
+    /// Wheels on the ground (index 0 is wheel 1).
+    pub grounded: Vec<bool>,
+    /// A joint reached its mechanical stop.
     pub joint_stop: bool,
-    pub degraded: bool,
-    /// The head feedback's estimate \[m\] (`controller::Status::head_bias`).
-    pub head_bias: f64,
 }
 
 impl Row {
+    /// A row of a robot with `joints` joints, every value zero.
+    pub fn blank(joints: usize) -> Row {
+        Row {
+            t: 0.0,
+            status: Status::new(Phase::Approach),
+            measurement: Sensed {
+                head_position: [0.0; 3],
+                head_frame: [0.0; 9],
+                psi: vec![0.0; joints],
+            },
+            command: vec![0.0; joints],
+            plant: PlantState {
+                min_clearance: 0.0,
+                clearance_link: 0,
+                skid: 0.0,
+                grounded: Vec::new(),
+                joint_stop: false,
+            },
+        }
+    }
+
     /// The measurement the plant gave at this cycle (head pose from the logged
     /// plant frame, joint angles), as a controller takes it.
     ///
     /// # Panics
     /// If the row does not have `NJ` joint angles.
-    pub fn measurement<const NJ: usize>(&self) -> controller::Measurement<NJ> {
-        controller::Measurement {
+    pub fn as_measurement<const NJ: usize>(&self) -> Measurement<NJ> {
+        let f = &self.measurement.head_frame;
+        Measurement {
             t: self.t,
-            head_position: self.head,
-            head_axis: [self.r1[0], self.r1[3], self.r1[6]],
+            head_position: self.measurement.head_position,
+            head_axis: [f[0], f[3], f[6]],
             psi: self
+                .measurement
                 .psi
                 .as_slice()
                 .try_into()
@@ -61,163 +85,118 @@ impl Row {
     }
 }
 
-/// Column names, in order.
-pub fn header(joints: usize) -> Vec<String> {
-    let mut h: Vec<String> = [
-        "t_s",
-        "phase",
-        "i_fe",
-        "i_re",
-        "front_transition",
-        "switched",
-        "x_h_m",
-        "y_h_m",
-        "theta_h_rad",
-        "x_hd_m",
-        "y_hd_m",
-        "theta_hd_rad",
-        "r_d_m",
-        "r_aphi_rad",
-        "r_lphi_rad",
-        "rd_d_m",
-        "rd_aphi_rad",
-        "rd_lphi_rad",
-        "r_len",
-        "rh_d1_m",
-        "rh_aphi1_rad",
-        "rh_lphi0_rad",
-        "rhd_d1_m",
-        "rhd_aphi1_rad",
-        "rhd_lphi0_rad",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
-    h.extend((1..=joints).map(|j| format!("psi_{j}_rad")));
-    h.extend((1..=joints).map(|j| format!("psi_dot_{j}_rad_s")));
-    h.extend(["head_x_m", "head_y_m", "head_z_m"].map(String::from));
-    h.extend((0..9).map(|k| format!("R1_{}{}", k / 3, k % 3)));
-    h.extend(
-        [
-            "min_clearance_m",
-            "clearance_link",
-            "sigma_min",
-            "damping",
-            "cond_a",
-            "skid_m_s",
-            "grounded",
-            "speed_limited",
-            "angle_limited",
-            "joint_stop",
-            "degraded",
-            "head_bias_m",
-        ]
-        .map(String::from),
-    );
-    h
+/// Cells reading into and writing from one part of a row.
+type ReadCells = fn(&mut Row, &mut dyn Iterator<Item = &str>) -> Option<()>;
+type WriteCells = fn(&Row, &mut Vec<String>);
+
+/// A group of columns: their names, and how a row's values go out and come back.
+struct Group {
+    names: Vec<String>,
+    write: WriteCells,
+    read: ReadCells,
 }
 
-fn b(x: bool) -> &'static str {
-    if x { "1" } else { "0" }
+fn group(names: Vec<String>, write: WriteCells, read: ReadCells) -> Group {
+    Group { names, write, read }
+}
+
+fn named(names: &[&str]) -> Vec<String> {
+    names.iter().map(|n| n.to_string()).collect()
+}
+
+/// The columns of a log of a robot with `joints` joints: the one table the
+/// header, the writer and the reader follow.
+fn columns(joints: usize) -> [Group; 7] {
+    [
+        group(vec!["t_s".into()], |r, f| r.t.write(f), |r, c| r.t.read(c)),
+        group(
+            named(Status::COLUMNS),
+            |r, f| r.status.write_cells(f),
+            |r, c| r.status.read_cells(c),
+        ),
+        group(
+            named(&["head_x_m", "head_y_m", "head_z_m"]),
+            |r, f| r.measurement.head_position.write(f),
+            |r, c| r.measurement.head_position.read(c),
+        ),
+        group(
+            (0..9).map(|k| format!("R1_{}{}", k / 3, k % 3)).collect(),
+            |r, f| r.measurement.head_frame.write(f),
+            |r, c| r.measurement.head_frame.read(c),
+        ),
+        group(
+            (1..=joints).map(|j| format!("psi_{j}_rad")).collect(),
+            |r, f| r.measurement.psi.iter().for_each(|x| x.write(f)),
+            |r, c| r.measurement.psi.iter_mut().try_for_each(|x| x.read(c)),
+        ),
+        group(
+            (1..=joints).map(|j| format!("psi_dot_{j}_rad_s")).collect(),
+            |r, f| r.command.iter().for_each(|x| x.write(f)),
+            |r, c| r.command.iter_mut().try_for_each(|x| x.read(c)),
+        ),
+        group(
+            named(&[
+                "min_clearance_m",
+                "clearance_link",
+                "skid_m_s",
+                "grounded",
+                "joint_stop",
+            ]),
+            |r, f| r.plant.write(f),
+            |r, c| r.plant.read(c),
+        ),
+    ]
+}
+
+impl Cells for PlantState {
+    /// Grounded wheels are one cell, `w` then `1` or `0` per wheel (the
+    /// leading letter keeps spreadsheets from reading it as a number).
+    fn write(&self, out: &mut Vec<String>) {
+        self.min_clearance.write(out);
+        self.clearance_link.write(out);
+        self.skid.write(out);
+        let wheels = self.grounded.iter().map(|&g| if g { '1' } else { '0' });
+        out.push(std::iter::once('w').chain(wheels).collect());
+        self.joint_stop.write(out);
+    }
+    fn read(&mut self, cells: &mut dyn Iterator<Item = &str>) -> Option<()> {
+        self.min_clearance.read(cells)?;
+        self.clearance_link.read(cells)?;
+        self.skid.read(cells)?;
+        let wheels = cells.next()?.strip_prefix('w')?;
+        self.grounded = wheels.chars().map(|c| c == '1').collect();
+        self.joint_stop.read(cells)
+    }
+}
+
+/// Column names, in order.
+pub fn header(joints: usize) -> Vec<String> {
+    columns(joints).into_iter().flat_map(|g| g.names).collect()
 }
 
 impl Row {
+    /// The row's cells, in the order of [`header`].
     pub fn to_csv(&self) -> String {
-        let mut f: Vec<String> = vec![
-            format!("{}", self.t),
-            self.phase.clone(),
-            self.i_fe.to_string(),
-            self.i_re.to_string(),
-            b(self.front_transition).into(),
-            b(self.switched).into(),
-        ];
-        let nums = |v: &[f64]| v.iter().map(|x| format!("{x}")).collect::<Vec<_>>();
-        f.extend(nums(&self.w_h));
-        f.extend(nums(&self.w_hd));
-        f.extend(nums(&self.r));
-        f.extend(nums(&self.r_d));
-        f.push(self.r_len.to_string());
-        f.extend(nums(&self.r_h));
-        f.extend(nums(&self.r_hd));
-        f.extend(nums(&self.psi));
-        f.extend(nums(&self.psi_dot));
-        f.extend(nums(&self.head));
-        f.extend(nums(&self.r1));
-        f.extend(nums(&[self.min_clearance]));
-        f.push(self.clearance_link.to_string());
-        f.extend(nums(&[
-            self.sigma_min,
-            self.damping,
-            self.cond_a,
-            self.skid,
-        ]));
-        f.push(format!("w{}", self.grounded));
-        f.extend(
-            [
-                b(self.speed_limited),
-                b(self.angle_limited),
-                b(self.joint_stop),
-                b(self.degraded),
-            ]
-            .map(String::from),
-        );
-        f.extend(nums(&[self.head_bias]));
-        f.join(",")
+        let mut cells = Vec::new();
+        for g in columns(self.command.len()) {
+            (g.write)(self, &mut cells);
+        }
+        cells.join(",")
     }
 
     /// Parse a row written by [`Row::to_csv`] for a robot with `joints` joints.
     pub fn from_csv(line: &str, joints: usize) -> Option<Row> {
-        let f: Vec<&str> = line.split(',').collect();
-        if f.len() != header(joints).len() {
+        let groups = columns(joints);
+        let cells: Vec<&str> = line.split(',').collect();
+        if cells.len() != groups.iter().map(|g| g.names.len()).sum::<usize>() {
             return None;
         }
-        let num = |i: usize| f[i].parse::<f64>().ok();
-        let arr3 = |i: usize| Some([num(i)?, num(i + 1)?, num(i + 2)?]);
-        let int = |i: usize| f[i].parse::<usize>().ok();
-        let flag = |i: usize| f[i] == "1";
-        let mut k = 25;
-        let psi: Option<Vec<f64>> = (0..joints).map(|j| num(k + j)).collect();
-        k += joints;
-        let psi_dot: Option<Vec<f64>> = (0..joints).map(|j| num(k + j)).collect();
-        k += joints;
-        let head = arr3(k)?;
-        k += 3;
-        let mut r1 = [0.0; 9];
-        for (j, x) in r1.iter_mut().enumerate() {
-            *x = num(k + j)?;
+        let mut row = Row::blank(joints);
+        let mut it = cells.into_iter();
+        for g in groups {
+            (g.read)(&mut row, &mut it)?;
         }
-        k += 9;
-        Some(Row {
-            t: num(0)?,
-            phase: f[1].to_string(),
-            i_fe: int(2)?,
-            i_re: int(3)?,
-            front_transition: flag(4),
-            switched: flag(5),
-            w_h: arr3(6)?,
-            w_hd: arr3(9)?,
-            r: arr3(12)?,
-            r_d: arr3(15)?,
-            r_len: int(18)?,
-            r_h: arr3(19)?,
-            r_hd: arr3(22)?,
-            psi: psi?,
-            psi_dot: psi_dot?,
-            head,
-            r1,
-            min_clearance: num(k)?,
-            clearance_link: int(k + 1)?,
-            sigma_min: num(k + 2)?,
-            damping: num(k + 3)?,
-            cond_a: num(k + 4)?,
-            skid: num(k + 5)?,
-            grounded: f[k + 6].trim_start_matches('w').to_string(),
-            speed_limited: flag(k + 7),
-            angle_limited: flag(k + 8),
-            joint_stop: flag(k + 9),
-            degraded: flag(k + 10),
-            head_bias: num(k + 11)?,
-        })
+        Some(row)
     }
 }
 

@@ -4,6 +4,8 @@
 
 use super::log::Row;
 use super::plant::min_clearance;
+use controller::Phase;
+use controller::target::angle_error;
 use kinematics::Geometry;
 use kinematics::body::{Body, from_head};
 use kinematics::frames::FrontPlane;
@@ -64,18 +66,9 @@ pub struct Metrics {
 const OFF_THE_GROUND: f64 = 0.002;
 
 fn body_of(g: &Geometry, row: &Row) -> Body<f64> {
-    let r1 = Matrix3::from_row_slice(&row.r1);
-    from_head(g, Vector3::from(row.head), r1, &row.psi)
-}
-
-fn wrap(a: f64) -> f64 {
-    let two_pi = 2.0 * std::f64::consts::PI;
-    let d = a.rem_euclid(two_pi);
-    if d > std::f64::consts::PI {
-        d - two_pi
-    } else {
-        d
-    }
+    let m = &row.measurement;
+    let r1 = Matrix3::from_row_slice(&m.head_frame);
+    from_head(g, Vector3::from(m.head_position), r1, &m.psi)
 }
 
 /// Recompute the run's figures from its rows.
@@ -87,116 +80,49 @@ pub fn measure(g: &Geometry, front: &FrontPlane<f64>, rows: &[Row], settle_time:
         min_sigma: f64::INFINITY,
         ..Metrics::default()
     };
-    let (mut se, mut sh, mut count) = (0.0, 0.0, 0usize);
+    let mut tracking = Tracking::default();
     let mut interval_start: Option<usize> = None;
     for (i, row) in rows.iter().enumerate() {
         let finite = row
+            .measurement
             .psi
             .iter()
-            .chain(&row.psi_dot)
-            .chain(&row.head)
-            .chain(&row.r1)
+            .chain(&row.command)
+            .chain(&row.measurement.head_position)
+            .chain(&row.measurement.head_frame)
             .all(|x| x.is_finite());
         m.all_finite &= finite;
         if !finite {
             continue;
         }
         let body = body_of(g, row);
-        let (c, link) = min_clearance(g, front, &body, 20);
-        if c < m.min_clearance {
-            (m.min_clearance, m.min_clearance_t, m.min_clearance_link) = (c, row.t, link);
-        }
-        if c < -0.001 {
-            m.penetrating_cycles += 1;
-        }
-        if let Some(phase) = controller::Phase::from_name(&row.phase) {
-            let rests = super::run::resting_wheels(phase, row.i_fe, row.i_re, g.wheels);
-            let off: Vec<usize> = (1..=g.wheels)
-                .filter(|&k| {
-                    rests[k - 1]
-                        && kinematics::body::clearance(g, front, body.wheel(k)) > OFF_THE_GROUND
-                })
-                .collect();
-            m.unsupported.resize(g.wheels, (0, f64::NAN, f64::NAN));
-            for k in off {
-                let u = &mut m.unsupported[k - 1];
-                if u.0 == 0 {
-                    u.1 = row.t;
-                }
-                (u.0, u.2) = (u.0 + 1, row.t);
-            }
-        }
-        m.max_joint_angle = row
-            .psi
-            .iter()
-            .fold(m.max_joint_angle, |a, q| a.max(q.abs()));
-        m.max_joint_rate = row
-            .psi_dot
-            .iter()
-            .fold(m.max_joint_rate, |a, q| a.max(q.abs()));
-        m.speed_limited_cycles += row.speed_limited as usize;
-        m.angle_limited_cycles += row.angle_limited as usize;
-        m.joint_stop_cycles += row.joint_stop as usize;
-        m.degraded_cycles += row.degraded as usize;
-        m.max_skid = m.max_skid.max(row.skid);
-        if row.phase == "straddle" && row.r_len > 0 {
-            m.min_sigma = m.min_sigma.min(row.sigma_min);
-            if row.cond_a.is_finite() {
-                m.max_cond_a = m.max_cond_a.max(row.cond_a);
-            } else {
-                m.max_cond_a = f64::INFINITY;
-            }
-        }
-        if row.phase == "on_front" && m.reached_front_at.is_none() {
+        m.clearance(g, front, &body, row.t);
+        m.unsupported_wheels(g, front, &body, row);
+        m.limits(row);
+        let s = &row.status;
+        if s.phase == Phase::OnFront && m.reached_front_at.is_none() {
             m.reached_front_at = Some(row.t);
         }
-        if row.phase == "straddle" || row.phase == "on_front" {
-            // head pose in the front plane's axes, from the logged plant pose
-            let p = front.rotation.transpose() * (body.head() - front.origin);
-            let e = front.rotation.transpose() * body.link_vector(1);
-            let e_pos = ((p.x - row.w_hd[0]).powi(2) + (p.y - row.w_hd[1]).powi(2)).sqrt();
-            let e_th = wrap(e.y.atan2(e.x) - row.w_hd[2]).abs();
-            se += e_pos * e_pos;
-            sh += e_th * e_th;
-            count += 1;
-            m.tracking_max = m.tracking_max.max(e_pos);
-            m.heading_max = m.heading_max.max(e_th);
+        if s.phase.tracks_head_on_front() {
+            tracking.add(front, &body, s.w_hd);
         }
         // contact error at the end of each interval between switches
-        let key = |r: &Row| (r.phase.clone(), r.i_fe, r.i_re, r.front_transition);
-        if row.phase == "straddle" && row.r_len > 0 {
-            if interval_start.is_none() {
-                interval_start = Some(i);
-            }
-            let last = rows.get(i + 1).is_none_or(|next| key(next) != key(row));
-            if last {
-                let start = &rows[interval_start.take().unwrap_or(i)];
-                let k = row.i_re;
-                let w = body.wheel(k);
-                let e = body.link_vector(if k == g.wheels { 2 * k } else { 2 * k + 1 });
-                let mut angle = body.axle(k).z.asin().abs();
-                if k < g.wheels {
-                    angle = angle.max(e.z.asin().abs());
-                }
-                m.intervals.push(Interval {
-                    t_start: start.t,
-                    t_end: row.t,
-                    i_fe: row.i_fe,
-                    i_re: row.i_re,
-                    front_transition: row.front_transition,
-                    distance_error: (w.z - g.wheel_radius).abs(),
-                    angle_error: angle,
-                    settled: row.t - start.t >= settle_time,
-                });
+        let key = |r: &Row| {
+            let s = &r.status;
+            (s.phase, s.i_fe, s.i_re, s.front_transition)
+        };
+        if s.phase == Phase::Straddle && s.r.len > 0 {
+            let start = *interval_start.get_or_insert(i);
+            if rows.get(i + 1).is_none_or(|next| key(next) != key(row)) {
+                interval_start = None;
+                m.intervals
+                    .push(Interval::at_end(g, &body, &rows[start], row, settle_time));
             }
         } else {
             interval_start = None;
         }
     }
-    if count > 0 {
-        m.tracking_rms = (se / count as f64).sqrt();
-        m.heading_rms = (sh / count as f64).sqrt();
-    }
+    (m.tracking_rms, m.tracking_max, m.heading_rms, m.heading_max) = tracking.figures();
     if let Some(last) = rows.last() {
         let body = body_of(g, last);
         m.all_on_front_at_end = (1..=g.wheels).all(|k| {
@@ -205,6 +131,138 @@ pub fn measure(g: &Geometry, front: &FrontPlane<f64>, rows: &[Row], settle_time:
         });
     }
     m
+}
+
+/// Head tracking error after the head adaptive motion, accumulated.
+#[derive(Default)]
+struct Tracking {
+    position_sq: f64,
+    heading_sq: f64,
+    count: usize,
+    position_max: f64,
+    heading_max: f64,
+}
+
+impl Tracking {
+    /// The head pose in the front plane's axes, from the logged plant pose, against `w_hd`.
+    fn add(&mut self, front: &FrontPlane<f64>, body: &Body<f64>, w_hd: [f64; 3]) {
+        let p = front.rotation.transpose() * (body.head() - front.origin);
+        let e = front.rotation.transpose() * body.link_vector(1);
+        let e_pos = ((p.x - w_hd[0]).powi(2) + (p.y - w_hd[1]).powi(2)).sqrt();
+        let e_th = angle_error(e.y.atan2(e.x), w_hd[2]).abs();
+        self.position_sq += e_pos * e_pos;
+        self.heading_sq += e_th * e_th;
+        self.count += 1;
+        self.position_max = self.position_max.max(e_pos);
+        self.heading_max = self.heading_max.max(e_th);
+    }
+
+    /// Position RMS and maximum, heading RMS and maximum.
+    fn figures(&self) -> (f64, f64, f64, f64) {
+        let rms = |sq: f64| {
+            if self.count > 0 {
+                (sq / self.count as f64).sqrt()
+            } else {
+                0.0
+            }
+        };
+        (
+            rms(self.position_sq),
+            self.position_max,
+            rms(self.heading_sq),
+            self.heading_max,
+        )
+    }
+}
+
+impl Interval {
+    /// The contact error of the rear-end wheel at `end`, the last row of an
+    /// interval that began at `start`.
+    fn at_end(
+        g: &Geometry,
+        body: &Body<f64>,
+        start: &Row,
+        end: &Row,
+        settle_time: f64,
+    ) -> Interval {
+        let s = &end.status;
+        let k = s.i_re;
+        let w = body.wheel(k);
+        let e = body.link_vector(if k == g.wheels { 2 * k } else { 2 * k + 1 });
+        let mut angle = body.axle(k).z.asin().abs();
+        if k < g.wheels {
+            angle = angle.max(e.z.asin().abs());
+        }
+        Interval {
+            t_start: start.t,
+            t_end: end.t,
+            i_fe: s.i_fe,
+            i_re: s.i_re,
+            front_transition: s.front_transition,
+            distance_error: (w.z - g.wheel_radius).abs(),
+            angle_error: angle,
+            settled: end.t - start.t >= settle_time,
+        }
+    }
+}
+
+impl Metrics {
+    fn clearance(&mut self, g: &Geometry, front: &FrontPlane<f64>, body: &Body<f64>, t: f64) {
+        let (c, link) = min_clearance(g, front, body, 20);
+        if c < self.min_clearance {
+            (
+                self.min_clearance,
+                self.min_clearance_t,
+                self.min_clearance_link,
+            ) = (c, t, link);
+        }
+        if c < -0.001 {
+            self.penetrating_cycles += 1;
+        }
+    }
+
+    /// Wheels the scheme rests that are more than 2 mm off the ground.
+    fn unsupported_wheels(
+        &mut self,
+        g: &Geometry,
+        front: &FrontPlane<f64>,
+        body: &Body<f64>,
+        row: &Row,
+    ) {
+        self.unsupported.resize(g.wheels, (0, f64::NAN, f64::NAN));
+        for k in 1..=g.wheels {
+            let off = kinematics::body::clearance(g, front, body.wheel(k)) > OFF_THE_GROUND;
+            if row.status.rests_wheel(k) && off {
+                let u = &mut self.unsupported[k - 1];
+                if u.0 == 0 {
+                    u.1 = row.t;
+                }
+                (u.0, u.2) = (u.0 + 1, row.t);
+            }
+        }
+    }
+
+    /// Limits, degradation, skid, joint extremes and the task's conditioning.
+    fn limits(&mut self, row: &Row) {
+        let s = &row.status;
+        let largest = |a: f64, q: &f64| a.max(q.abs());
+        let psi = &row.measurement.psi;
+        self.max_joint_angle = psi.iter().fold(self.max_joint_angle, largest);
+        self.max_joint_rate = row.command.iter().fold(self.max_joint_rate, largest);
+        self.speed_limited_cycles += s.speed_limited as usize;
+        self.angle_limited_cycles += s.angle_limited as usize;
+        self.joint_stop_cycles += row.plant.joint_stop as usize;
+        self.degraded_cycles += s.degraded as usize;
+        self.max_skid = self.max_skid.max(row.plant.skid);
+        if s.phase == Phase::Straddle && s.r.len > 0 {
+            self.min_sigma = self.min_sigma.min(s.sigma_min);
+            self.max_cond_a = if s.cond_a.is_finite() {
+                self.max_cond_a.max(s.cond_a)
+            } else {
+                f64::INFINITY
+            };
+        }
+    }
 }
 
 impl Metrics {

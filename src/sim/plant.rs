@@ -93,15 +93,15 @@ pub fn min_clearance(
 impl Plant {
     /// The robot at the scenario's initial pose on its terrain (the true one).
     pub fn from_scenario(sc: &super::scenario::Scenario) -> Plant {
-        let g = &sc.geometry;
+        let g = &sc.setup.geometry;
         Plant {
             geometry: g.clone(),
-            front: FrontPlane::new(sc.p_front, sc.theta_front),
-            head: Vector3::new(sc.head[0], sc.head[1], g.wheel_radius),
-            r1: kinematics::frames::rot_z(sc.heading),
-            psi: sc.psi.clone(),
-            contact_tolerance: sc.contact_tolerance,
-            wheel_half_track: sc.wheel_half_track,
+            front: FrontPlane::new(sc.setup.terrain.p_front, sc.setup.terrain.theta_front),
+            head: Vector3::new(sc.initial.head[0], sc.initial.head[1], g.wheel_radius),
+            r1: kinematics::frames::rot_z(sc.initial.heading),
+            psi: sc.initial.psi.clone(),
+            contact_tolerance: sc.simulation.contact_tolerance,
+            wheel_half_track: sc.simulation.wheel_half_track,
         }
     }
 

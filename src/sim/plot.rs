@@ -1,6 +1,7 @@
 //! Plots of a run (SVG): the analogues of the paper's Figs. 11 and 12.
 
 use super::log::Row;
+use controller::Phase;
 use kinematics::Geometry;
 use kinematics::body::from_head;
 use kinematics::frames::FrontPlane;
@@ -19,7 +20,10 @@ struct Panel<'a> {
 }
 
 fn switch_times(rows: &[Row]) -> Vec<f64> {
-    rows.iter().filter(|r| r.switched).map(|r| r.t).collect()
+    rows.iter()
+        .filter(|r| r.status.switched)
+        .map(|r| r.t)
+        .collect()
 }
 
 fn draw_panels(path: &Path, caption: &str, panels: &[Panel], switches: &[f64]) -> Res {
@@ -117,7 +121,7 @@ fn unwrap(measured: &mut [(f64, f64)], target: &mut [(f64, f64)]) {
 
 /// `w_h` against `w_hd` after the head adaptive motion (Figs. 11(c), 12(c)).
 pub fn head_tracking(path: &Path, rows: &[Row]) -> Res {
-    let on = |r: &Row| r.phase == "straddle" || r.phase == "on_front";
+    let on = |r: &Row| r.status.phase.tracks_head_on_front();
     let panels = [
         ("x_h: head position along the front plane's x", "m", 0usize),
         ("y_h: head position along the front plane's y", "m", 1),
@@ -126,8 +130,8 @@ pub fn head_tracking(path: &Path, rows: &[Row]) -> Res {
     .map(|(title, unit, k)| Panel {
         title,
         unit,
-        measured: series(rows, on, |r| r.w_h[k]),
-        target: series(rows, on, |r| r.w_hd[k]),
+        measured: series(rows, on, |r| r.status.w_h[k]),
+        target: series(rows, on, |r| r.status.w_hd[k]),
     });
     let mut panels = panels;
     let Panel {
@@ -144,7 +148,7 @@ pub fn head_tracking(path: &Path, rows: &[Row]) -> Res {
 
 /// `r_h` against `r_hd` during the head adaptive motion (Figs. 11(b), 12(b)).
 pub fn head_adaptive(path: &Path, rows: &[Row]) -> Res {
-    let on = |r: &Row| r.phase == "head_adaptive";
+    let on = |r: &Row| r.status.phase == Phase::HeadAdaptive;
     let panels = [
         ("d_1: wheel 1 above the front plane", "m", 0usize),
         ("a_phi_1: axle of wheel 1 to the front plane", "rad", 1),
@@ -153,8 +157,8 @@ pub fn head_adaptive(path: &Path, rows: &[Row]) -> Res {
     .map(|(title, unit, k)| Panel {
         title,
         unit,
-        measured: series(rows, on, |r| r.r_h[k]),
-        target: series(rows, on, |r| r.r_hd[k]),
+        measured: series(rows, on, |r| r.status.r_h[k]),
+        target: series(rows, on, |r| r.status.r_hd[k]),
     });
     draw_panels(
         path,
@@ -166,27 +170,27 @@ pub fn head_adaptive(path: &Path, rows: &[Row]) -> Res {
 
 /// `r` against `r_d` while straddling (Figs. 11(d), 12(d)).
 pub fn connection(path: &Path, rows: &[Row]) -> Res {
-    let on = |r: &Row| r.phase == "straddle" && r.r_len > 0;
-    let lphi = |r: &Row| r.phase == "straddle" && r.r_len > 2;
+    let on = |r: &Row| r.status.phase == Phase::Straddle && r.status.r.len > 0;
+    let lphi = |r: &Row| r.status.phase == Phase::Straddle && r.status.r.len > 2;
     let mut panels = vec![
         Panel {
             title: "d_nc: rear-end wheel above the rear plane",
             unit: "m",
-            measured: series(rows, on, |r| r.r[0]),
-            target: series(rows, on, |r| r.r_d[0]),
+            measured: series(rows, on, |r| r.status.r.values[0]),
+            target: series(rows, on, |r| r.status.r_d.values[0]),
         },
         Panel {
             title: "a_phi_nc: rear-end axle to the rear plane",
             unit: "rad",
-            measured: series(rows, on, |r| r.r[1]),
-            target: series(rows, on, |r| r.r_d[1]),
+            measured: series(rows, on, |r| r.status.r.values[1]),
+            target: series(rows, on, |r| r.status.r_d.values[1]),
         },
     ];
     panels.push(Panel {
         title: "l_phi_nc: link behind the rear-end wheel to the rear plane",
         unit: "rad",
-        measured: series(rows, lphi, |r| r.r[2]),
-        target: series(rows, lphi, |r| r.r_d[2]),
+        measured: series(rows, lphi, |r| r.status.r.values[2]),
+        target: series(rows, lphi, |r| r.status.r_d.values[2]),
     });
     draw_panels(
         path,
@@ -211,9 +215,9 @@ pub fn motion(
                 r.t,
                 from_head(
                     g,
-                    Vector3::from(r.head),
-                    Matrix3::from_row_slice(&r.r1),
-                    &r.psi,
+                    Vector3::from(r.measurement.head_position),
+                    Matrix3::from_row_slice(&r.measurement.head_frame),
+                    &r.measurement.psi,
                 )
                 .points,
             )

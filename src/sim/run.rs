@@ -1,15 +1,17 @@
 //! Running a scenario: controller and plant in a loop, logged.
 
-use super::log::{LogWriter, Row};
+use super::faults::{Faults, Noise};
+use super::log::{LogWriter, PlantState, Row, Sensed};
 use super::metrics::{Metrics, measure};
 use super::plant::{Plant, min_clearance};
 use super::scenario::Scenario;
 use anyhow::{Context, Result};
-use controller::{Controller, Measurement};
+use controller::{Command, Controller, Measurement};
 use kinematics::RobotKinematics;
 use kinematics::frames::FrontPlane;
 use kinematics::interface::RobotVisitor;
 use nalgebra::Vector3;
+use std::collections::VecDeque;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Set by Ctrl-C: the run stops at the end of the cycle and leaves a valid, truncated log.
@@ -26,7 +28,7 @@ pub struct RunResult {
 /// Options of a run beyond the scenario file.
 #[derive(Clone, Debug, Default)]
 pub struct RunOptions {
-    /// Write the log here (a `log.csv` in the scenario's output folder if None and `write` is set).
+    /// Write the log (`log.csv` in the scenario's output folder).
     pub write: bool,
     pub progress: bool,
 }
@@ -36,6 +38,91 @@ struct Runner<'a> {
     options: RunOptions,
 }
 
+/// What the controller sees of the plant's measurements: delayed by
+/// `delay_cycles` and noisy, as the scenario's `[faults]` say.
+struct Sensors<const NJ: usize> {
+    history: VecDeque<Measurement<NJ>>,
+    noise: Noise,
+}
+
+impl<const NJ: usize> Sensors<NJ> {
+    fn new(f: &Faults) -> Self {
+        Sensors {
+            history: VecDeque::new(),
+            noise: Noise::new(f.seed),
+        }
+    }
+
+    fn seen(&mut self, f: &Faults, meas: Measurement<NJ>, t: f64) -> Measurement<NJ> {
+        self.history.push_back(meas);
+        while self.history.len() > f.delay_cycles + 1 {
+            self.history.pop_front();
+        }
+        let mut seen = self.history[0];
+        seen.t = t;
+        if f.none() {
+            return seen;
+        }
+        let noise = &mut self.noise;
+        for x in seen.head_position.iter_mut() {
+            *x += f.head_position_noise * noise.gaussian();
+        }
+        let e = Vector3::from(seen.head_axis)
+            + Vector3::new(noise.gaussian(), noise.gaussian(), noise.gaussian())
+                * f.head_angle_noise;
+        seen.head_axis = e.normalize().into();
+        for q in seen.psi.iter_mut() {
+            *q += f.joint_noise * noise.gaussian();
+        }
+        seen
+    }
+}
+
+impl Runner<'_> {
+    /// Move the plant one cycle under `cmd` (the servos' error and a
+    /// slipping wheel from the faults); the row of the cycle.
+    fn advance<const N: usize, const NJ: usize>(
+        &self,
+        plant: &mut Plant,
+        front: &FrontPlane<f64>,
+        meas: &Measurement<NJ>,
+        cmd: &Command<NJ>,
+    ) -> Row {
+        let sc = self.scenario;
+        let f = &sc.faults;
+        let t = meas.t;
+        let body = plant.body();
+        let (clearance, link) = min_clearance(&sc.setup.geometry, front, &body, 20);
+        let support: Vec<bool> = (1..=N).map(|k| cmd.status.rests_wheel(k)).collect();
+        let slip = f
+            .slip(f.slip_wheel, t)
+            .filter(|_| f.slip_wheel > 0)
+            .map(|v| (f.slip_wheel, v));
+        // the servos: each joint moves at (1 + servo_error) times its command
+        let moved = cmd.psi_dot.map(|rate| rate * (1.0 + f.servo_error));
+        let dt = sc.setup.params.dt;
+        let report = plant.advance_with_slip(&moved, dt, sc.simulation.substeps, &support, slip);
+        let r1 = body.frame(1);
+        Row {
+            t,
+            status: cmd.status,
+            measurement: Sensed {
+                head_position: meas.head_position,
+                head_frame: std::array::from_fn(|k| r1[(k / 3, k % 3)]),
+                psi: meas.psi.to_vec(),
+            },
+            command: cmd.psi_dot.to_vec(),
+            plant: PlantState {
+                min_clearance: clearance,
+                clearance_link: link,
+                skid: report.skid,
+                grounded: report.grounded,
+                joint_stop: report.joint_stop,
+            },
+        }
+    }
+}
+
 impl RobotVisitor for Runner<'_> {
     type Output = Result<RunResult>;
     fn visit<const N: usize, const NJ: usize, const MC: usize, R: RobotKinematics<N, NJ, MC>>(
@@ -43,14 +130,12 @@ impl RobotVisitor for Runner<'_> {
         robot: &R,
     ) -> Result<RunResult> {
         let sc = self.scenario;
-        let g = &sc.geometry;
-        let front = FrontPlane::new(sc.p_front, sc.theta_front);
+        let (g, terrain) = (&sc.setup.geometry, &sc.setup.terrain);
+        let front = FrontPlane::new(terrain.p_front, terrain.theta_front);
         let mut plant = Plant::from_scenario(sc);
-        let f = &sc.faults;
-        let mut noise = super::faults::Noise::new(f.seed);
-        let mut history: std::collections::VecDeque<Measurement<NJ>> =
-            std::collections::VecDeque::new();
-        let mut ctl = Controller::<_, N, NJ, MC>::new(robot, sc.params, sc.terrain_estimate())?;
+        let mut sensors = Sensors::<NJ>::new(&sc.faults);
+        let params = sc.setup.params;
+        let mut ctl = Controller::<_, N, NJ, MC>::new(robot, params, sc.terrain_estimate())?;
         let mut writer = if self.options.write {
             std::fs::create_dir_all(&sc.output)
                 .with_context(|| format!("creating {}", sc.output.display()))?;
@@ -58,114 +143,38 @@ impl RobotVisitor for Runner<'_> {
         } else {
             None
         };
-        let dt = sc.params.dt;
-        let cycles = (sc.duration / dt).round() as usize;
+        let cycles = (sc.duration / params.dt).round() as usize;
         let mut rows = Vec::with_capacity(cycles.min(100_000));
         let mut ended = "complete".to_string();
-        let mut last_phase = String::new();
+        let mut progress = Progress::default();
         for cycle in 0..cycles {
             if STOP.load(Ordering::Relaxed) {
                 ended = "interrupted".into();
                 break;
             }
-            let t = cycle as f64 * dt;
+            let t = cycle as f64 * params.dt;
             let meas = plant.measurement::<NJ>(t);
-            // what the controller sees: delayed and noisy
-            history.push_back(meas);
-            while history.len() > f.delay_cycles + 1 {
-                history.pop_front();
-            }
-            let mut seen = history[0];
-            seen.t = t;
-            if !f.none() {
-                for x in seen.head_position.iter_mut() {
-                    *x += f.head_position_noise * noise.gaussian();
-                }
-                let e = Vector3::from(seen.head_axis)
-                    + Vector3::new(noise.gaussian(), noise.gaussian(), noise.gaussian())
-                        * f.head_angle_noise;
-                seen.head_axis = e.normalize().into();
-                for q in seen.psi.iter_mut() {
-                    *q += f.joint_noise * noise.gaussian();
-                }
-            }
-            let cmd = match ctl.step(&seen) {
+            let cmd = match ctl.step(&sensors.seen(&sc.faults, meas, t)) {
                 Ok(c) => c,
                 Err(e) => {
                     ended = format!("controller error at t = {t:.1} s: {e}");
                     break;
                 }
             };
-            let body = plant.body();
-            let (clearance, link) = min_clearance(g, &front, &body, 20);
-            let support = resting_wheels(cmd.status.phase, cmd.status.i_fe, cmd.status.i_re, N);
-            let slip = f
-                .slip(f.slip_wheel, t)
-                .filter(|_| f.slip_wheel > 0)
-                .map(|v| (f.slip_wheel, v));
-            // the servos: each joint moves at (1 + servo_error) times its command
-            let mut moved = cmd.psi_dot;
-            for rate in moved.iter_mut() {
-                *rate *= 1.0 + f.servo_error;
-            }
-            let report = plant.advance_with_slip(&moved, dt, sc.substeps, &support, slip);
-            let st = cmd.status;
-            let mut r1 = [0.0; 9];
-            for (k, x) in r1.iter_mut().enumerate() {
-                *x = body.frame(1)[(k / 3, k % 3)];
-            }
-            let row = Row {
-                t,
-                phase: st.phase.name().into(),
-                i_fe: st.i_fe,
-                i_re: st.i_re,
-                front_transition: st.front_transition,
-                switched: st.switched,
-                w_h: st.w_h,
-                w_hd: st.w_hd,
-                r: st.r,
-                r_d: st.r_d,
-                r_len: st.r_len,
-                r_h: st.r_h,
-                r_hd: st.r_hd,
-                psi: meas.psi.to_vec(),
-                psi_dot: cmd.psi_dot.to_vec(),
-                head: meas.head_position,
-                r1,
-                min_clearance: clearance,
-                clearance_link: link,
-                sigma_min: st.sigma_min,
-                damping: st.damping,
-                cond_a: st.cond_a,
-                skid: report.skid,
-                grounded: report
-                    .grounded
-                    .iter()
-                    .map(|&x| if x { '1' } else { '0' })
-                    .collect(),
-                speed_limited: st.speed_limited,
-                angle_limited: st.angle_limited,
-                joint_stop: report.joint_stop,
-                degraded: st.degraded(),
-                head_bias: st.head_bias,
-            };
+            let row = self.advance::<N, NJ>(&mut plant, &front, &meas, &cmd);
             if let Some(w) = writer.as_mut() {
                 w.write(&row)?;
             }
             if self.options.progress {
-                let phase = format!("{} i_fe={} i_re={}", row.phase, row.i_fe, row.i_re);
-                if phase != last_phase || cycle % 100 == 0 {
-                    eprintln!("  t = {t:6.1} / {:.0} s  {phase}", sc.duration);
-                    last_phase = phase;
-                }
+                progress.report(&row, cycle, sc.duration);
             }
             rows.push(row);
         }
         if let Some(w) = writer {
             w.finish(&ended)?;
         }
-        let settle = sc.params.interpolation_time
-            + 3.0 / sc.params.k_c.iter().fold(f64::INFINITY, |a, &k| a.min(k));
+        let settle = params.interpolation_time
+            + 3.0 / params.k_c.iter().fold(f64::INFINITY, |a, &k| a.min(k));
         let metrics = measure(g, &front, &rows, settle);
         Ok(RunResult {
             rows,
@@ -175,22 +184,26 @@ impl RobotVisitor for Runner<'_> {
     }
 }
 
-/// Call `visitor` with the generated robot of scenario `sc` (checked against its robot file).
-pub fn visit_robot<V: RobotVisitor>(sc: &Scenario, visitor: V) -> Result<V::Output> {
-    crate::generated_robot::visit(&sc.file, &sc.robot_file, &sc.geometry, visitor)
+/// A line on stderr at every change of the connection part and every 100 cycles.
+#[derive(Default)]
+struct Progress {
+    last: String,
 }
 
-/// Wheels the control scheme rests on the ground in the phase, `i_fe` and
-/// `i_re` a command's status reports.
-pub fn resting_wheels(phase: controller::Phase, i_fe: usize, i_re: usize, n: usize) -> Vec<bool> {
-    use controller::Phase;
-    (1..=n)
-        .map(|k| match phase {
-            Phase::Approach | Phase::OnFront => true,
-            Phase::HeadAdaptive => k >= i_re,
-            Phase::Straddle => k <= i_fe || k >= i_re,
-        })
-        .collect()
+impl Progress {
+    fn report(&mut self, row: &Row, cycle: usize, duration: f64) {
+        let s = &row.status;
+        let phase = format!("{} i_fe={} i_re={}", s.phase.name(), s.i_fe, s.i_re);
+        if phase != self.last || cycle.is_multiple_of(100) {
+            eprintln!("  t = {:6.1} / {duration:.0} s  {phase}", row.t);
+            self.last = phase;
+        }
+    }
+}
+
+/// Call `visitor` with the generated robot of scenario `sc` (checked against its robot file).
+pub fn visit_robot<V: RobotVisitor>(sc: &Scenario, visitor: V) -> Result<V::Output> {
+    crate::setup::visit_robot(&sc.setup, visitor)
 }
 
 /// Run `scenario` on its robot's generated kinematics.

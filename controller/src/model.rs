@@ -1,0 +1,240 @@
+//! The controller's constant model (the robot's kinematics, parameters and
+//! the terrain estimate) and its per-cycle workspace, kept apart as
+//! Pinocchio keeps `Model` apart from `Data`: the model changes only through
+//! [`crate::Controller::set_terrain`], the workspace is scratch sized once.
+
+use crate::error::{ControlError, HEAD_PLANE_TOLERANCE, JOINT_TOLERANCE, MAX_FRONT_TILT_DEG};
+use crate::messages::{Command, Measurement, Terrain};
+use crate::params::Params;
+use crate::target::angle_error;
+use crate::{SetupError, head_feedback};
+use kinematics::frames::FrontPlane;
+use kinematics::{Bundle, Geometry, HeadBundle, RobotKinematics, State};
+use nalgebra::{SMatrix, SVector, Vector3};
+
+/// What the controller knows that does not change from cycle to cycle.
+#[derive(Clone)]
+pub(crate) struct Model<R, const N: usize, const NJ: usize, const MC: usize> {
+    pub robot: R,
+    pub params: Params,
+    pub terrain: Terrain,
+    pub front: FrontPlane<f64>,
+    pub rear: FrontPlane<f64>,
+}
+
+/// Scratch evaluations of the kinematics, one of each kind a cycle needs.
+#[derive(Clone)]
+pub(crate) struct Workspace<const N: usize, const NJ: usize, const MC: usize> {
+    /// The configuration's bundle the control law reads.
+    pub bundle: Bundle<N, MC>,
+    /// Evaluations at a moved front plane (finite differences of the head feedback).
+    pub probe: Bundle<N, MC>,
+    pub head: HeadBundle<N, NJ>,
+}
+
+impl<const N: usize, const NJ: usize, const MC: usize> Workspace<N, NJ, MC> {
+    pub fn new() -> Self {
+        Workspace {
+            bundle: Bundle::zeros(),
+            probe: Bundle::zeros(),
+            head: HeadBundle::default(),
+        }
+    }
+}
+
+/// The front plane of `terrain`, if it is one the robot can cross.
+pub(crate) fn front_plane(terrain: &Terrain) -> Result<FrontPlane<f64>, SetupError> {
+    if !terrain.p_front.iter().all(|x| x.is_finite()) {
+        return Err(SetupError::TerrainNotFinite("p_front"));
+    }
+    if !terrain.theta_front.iter().all(|x| x.is_finite()) {
+        return Err(SetupError::TerrainNotFinite("theta_front"));
+    }
+    let front = FrontPlane::new(terrain.p_front, terrain.theta_front);
+    let tilt_deg = front.normal().z.clamp(-1.0, 1.0).acos().to_degrees();
+    if tilt_deg > MAX_FRONT_TILT_DEG {
+        return Err(SetupError::TooSteep {
+            tilt_deg,
+            max_deg: MAX_FRONT_TILT_DEG,
+        });
+    }
+    Ok(front)
+}
+
+impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>
+    Model<R, N, NJ, MC>
+{
+    pub fn new(robot: R, params: Params, terrain: Terrain) -> Result<Self, SetupError> {
+        Ok(Model {
+            robot,
+            params,
+            front: front_plane(&terrain)?,
+            terrain,
+            rear: FrontPlane::new([0.0; 3], [0.0; 3]),
+        })
+    }
+
+    pub fn geometry(&self) -> &Geometry {
+        self.robot.geometry()
+    }
+
+    /// Head pose `[x, y, theta]` in a plane's x-y axes.
+    pub fn head_pose(plane: &FrontPlane<f64>, m: &Measurement<NJ>) -> [f64; 3] {
+        let p = Vector3::from(m.head_position) - plane.origin;
+        let e = Vector3::from(m.head_axis);
+        let (x, y) = (plane.rotation.column(0), plane.rotation.column(1));
+        [x.dot(&p), y.dot(&p), y.dot(&e).atan2(x.dot(&e))]
+    }
+
+    /// Velocity command `w_hd_dot + K_p (w_hd - w_h)` of (26).
+    pub fn head_velocity(
+        &self,
+        w_h: [f64; 3],
+        w_hd: [f64; 3],
+        w_hd_dot: [f64; 3],
+    ) -> SVector<f64, 3> {
+        let k = self.params.k_p;
+        SVector::from([
+            w_hd_dot[0] + k[0] * (w_hd[0] - w_h[0]),
+            w_hd_dot[1] + k[1] * (w_hd[1] - w_h[1]),
+            w_hd_dot[2] + k[2] * angle_error(w_hd[2], w_h[2]),
+        ])
+    }
+
+    /// The state of the kinematics with wheel `n_h` at `w_r` and the model's
+    /// head on the front plane (`offset` `None`) or at `offset = [height,
+    /// pitch, roll]` from it (the head feedback).
+    pub fn state(
+        &self,
+        w_h: [f64; 3],
+        psi: [f64; NJ],
+        w_r: [f64; 3],
+        offset: Option<[f64; 3]>,
+    ) -> State<NJ> {
+        let (p_front, theta_front) = match offset {
+            None => (self.terrain.p_front, self.terrain.theta_front),
+            Some(o) => {
+                head_feedback::offset_plane(&self.front, w_h, self.geometry().wheel_radius, o)
+            }
+        };
+        State {
+            w_h,
+            psi,
+            p_front,
+            theta_front,
+            redundancy: self.params.redundancy(),
+            w_r,
+        }
+    }
+
+    // Checks and limits on what goes in and out of a cycle.
+
+    /// Refuse a measurement no robot can produce.
+    pub fn check(m: &Measurement<NJ>, last_t: f64) -> Result<(), ControlError> {
+        if !m.t.is_finite() {
+            return Err(ControlError::NotFinite("t"));
+        }
+        if m.t < last_t {
+            return Err(ControlError::TimeWentBack {
+                t: m.t,
+                previous: last_t,
+            });
+        }
+        if !m.head_position.iter().all(|x| x.is_finite()) {
+            return Err(ControlError::NotFinite("head_position"));
+        }
+        if !m.head_axis.iter().all(|x| x.is_finite()) {
+            return Err(ControlError::NotFinite("head_axis"));
+        }
+        if !m.psi.iter().all(|x| x.is_finite()) {
+            return Err(ControlError::NotFinite("psi"));
+        }
+        let norm = Vector3::from(m.head_axis).norm();
+        if (norm - 1.0).abs() > 1e-6 {
+            return Err(ControlError::HeadAxis(norm));
+        }
+        Ok(())
+    }
+
+    /// Refuse a measurement the robot cannot produce while its head
+    /// should rest on `plane` (`None`: on neither, as in the head adaptive motion).
+    pub fn check_ranges(
+        &self,
+        m: &Measurement<NJ>,
+        plane: Option<(&'static str, &FrontPlane<f64>)>,
+    ) -> Result<(), ControlError> {
+        let g = self.geometry();
+        let lim = g.joint_limit;
+        if let Some((j, &q)) = m
+            .psi
+            .iter()
+            .enumerate()
+            .find(|(_, q)| q.abs() > lim + JOINT_TOLERANCE)
+        {
+            return Err(ControlError::JointBeyondLimit {
+                joint: j + 1,
+                angle: q,
+                limit: lim,
+            });
+        }
+        let Some((plane, p)) = plane else {
+            return Ok(());
+        };
+        let distance = (p.height_of(&Vector3::from(m.head_position)) - g.wheel_radius).abs();
+        if distance > HEAD_PLANE_TOLERANCE {
+            return Err(ControlError::HeadOffPlane {
+                plane,
+                distance,
+                tolerance: HEAD_PLANE_TOLERANCE,
+            });
+        }
+        Ok(())
+    }
+
+    /// Speed limit and joint angle limits, both by scaling the whole command
+    /// uniformly: a slower motion along the same direction keeps every wheel
+    /// constraint, where clipping one joint would make the wheels skid. A joint
+    /// already at its limit and commanded further stops the motion (the event
+    /// is flagged); the redundancy term (37) keeps the connection joints away.
+    pub fn apply_limits(&self, m: &Measurement<NJ>, cmd: &mut Command<NJ>) {
+        let g = self.geometry();
+        let limit = g.joint_speed_limit;
+        let lim = g.joint_limit;
+        let dt = self.params.dt;
+        let mut scale: f64 = 1.0;
+        for (&rate, &q) in cmd.psi_dot.iter().zip(&m.psi) {
+            if rate.abs() > limit {
+                scale = scale.min(limit / rate.abs());
+                cmd.status.speed_limited = true;
+            }
+            // room left before the limit within one cycle
+            let room = if rate > 0.0 { lim - q } else { lim + q }.max(0.0);
+            if rate.abs() * dt > room {
+                scale = scale.min(room / (rate.abs() * dt));
+                cmd.status.angle_limited = true;
+            }
+        }
+        if scale < 1.0 {
+            cmd.psi_dot.iter_mut().for_each(|x| *x *= scale);
+        }
+    }
+}
+
+/// `B^-1 A v` for the first `rows` rows of lower-triangular `B` ((26), (32)).
+pub(crate) fn triangular_solve<const N: usize>(
+    a: &SMatrix<f64, N, 3>,
+    b: &SMatrix<f64, N, N>,
+    v: &SVector<f64, 3>,
+    rows: usize,
+) -> SVector<f64, N> {
+    let y = a * v;
+    let mut x = SVector::<f64, N>::zeros();
+    for i in 0..rows {
+        let mut s = y[i];
+        for j in 0..i {
+            s -= b[(i, j)] * x[j];
+        }
+        x[i] = s / b[(i, i)];
+    }
+    x
+}

@@ -1,0 +1,185 @@
+//! The phase machine (MODEL.md §5): each phase's state, and what one cycle
+//! of a phase hands the controller. A phase handler takes its own state and
+//! the cycle, and returns either the command and the phase of the next
+//! cycle, or the phase that takes over in this cycle.
+
+use crate::error::ControlError;
+use crate::head_adaptive::HeadAdaptive;
+use crate::head_feedback::HeadFeedback;
+use crate::messages::{Command, Measurement, Phase, Status};
+use crate::model::{Model, Workspace, triangular_solve};
+use crate::straddle::Straddling;
+use crate::target::head_trajectory;
+use kinematics::frames::FrontPlane;
+use kinematics::{Config, RobotKinematics};
+
+/// One cycle: the constant model, the scratch and the measurement.
+pub(crate) struct Cycle<'a, R, const N: usize, const NJ: usize, const MC: usize> {
+    pub model: &'a Model<R, N, NJ, MC>,
+    pub ws: &'a mut Workspace<N, NJ, MC>,
+    pub feedback: &'a mut HeadFeedback,
+    pub m: &'a Measurement<NJ>,
+}
+
+/// What one phase handler decided.
+// A command is returned by value on the stack: boxing it would allocate each cycle.
+#[allow(clippy::large_enum_variant)]
+pub(crate) enum Step<const NJ: usize> {
+    /// The command of this cycle, and the phase of the next one.
+    Command(Command<NJ>, PhaseState),
+    /// This phase ended: the next one runs in this cycle (a switch).
+    Switch(PhaseState),
+}
+
+/// The phase and what it remembers from cycle to cycle.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum PhaseState {
+    Approach(Approach),
+    HeadAdaptive(HeadAdaptive),
+    Straddle(Straddling),
+    OnFront(OnFront),
+}
+
+impl PhaseState {
+    pub fn phase(&self) -> Phase {
+        match self {
+            PhaseState::Approach(_) => Phase::Approach,
+            PhaseState::HeadAdaptive(_) => Phase::HeadAdaptive,
+            PhaseState::Straddle(_) => Phase::Straddle,
+            PhaseState::OnFront(_) => Phase::OnFront,
+        }
+    }
+
+    /// The plane the head rests on in this phase, with its name (none in
+    /// the head adaptive motion, while the head lifts).
+    pub fn resting_plane<'a, R, const N: usize, const NJ: usize, const MC: usize>(
+        &self,
+        model: &'a Model<R, N, NJ, MC>,
+    ) -> Option<(&'static str, &'a FrontPlane<f64>)> {
+        match self {
+            PhaseState::Approach(_) => Some(("rear", &model.rear)),
+            PhaseState::Straddle(_) | PhaseState::OnFront(_) => Some(("front", &model.front)),
+            PhaseState::HeadAdaptive(_) => None,
+        }
+    }
+
+    /// This phase's part of one cycle.
+    pub fn step<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>(
+        self,
+        cx: &mut Cycle<R, N, NJ, MC>,
+    ) -> Result<Step<NJ>, ControlError> {
+        match self {
+            PhaseState::Approach(a) => a.step(cx),
+            PhaseState::HeadAdaptive(h) => h.step(cx),
+            PhaseState::Straddle(s) => s.step(cx),
+            PhaseState::OnFront(f) => f.step(cx),
+        }
+    }
+}
+
+/// Approach on the rear plane: the flat-plane law toward the edge, the head
+/// on the wave (46) continued along its initial heading.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Approach {
+    /// Head pose and time of the first cycle (`None` before it).
+    start: Option<([f64; 3], f64)>,
+}
+
+impl Approach {
+    pub fn new() -> Self {
+        Approach { start: None }
+    }
+
+    fn step<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>(
+        self,
+        cx: &mut Cycle<R, N, NJ, MC>,
+    ) -> Result<Step<NJ>, ControlError> {
+        let (model, m) = (cx.model, cx.m);
+        let w_h = Model::<R, N, NJ, MC>::head_pose(&model.rear, m);
+        let (w_h0, t0) = self.start.unwrap_or((w_h, m.t));
+        let head = nalgebra::Vector3::from(m.head_position);
+        if model.front.edge_distance(&head) <= model.params.ham_start_distance {
+            // Wheel n_h rests from now on: its pose from the head through the planar chain.
+            let n_h = model.geometry().head_adaptive_wheels;
+            let s = model.state(w_h, m.psi, [0.0; 3], None);
+            let b = &mut cx.ws.probe;
+            model
+                .robot
+                .evaluate(Config::Straddle { i_fe: n_h, n_c: 2 }, &s, b)?;
+            let w_r = [b.w_f[0], b.w_f[1], b.w_f[2]];
+            return Ok(Step::Switch(PhaseState::HeadAdaptive(HeadAdaptive::new(
+                w_r,
+            ))));
+        }
+        let p = &model.params;
+        // the wave (46) continued along the initial heading: forward f, left (-f_y, f_x)
+        let (fx, fy) = (-w_h0[2].cos(), -w_h0[2].sin());
+        let tau = m.t - t0;
+        let w = 2.0 * std::f64::consts::PI / p.period;
+        let phase = p.approach_phase;
+        let lat = p.amplitude * ((phase + w * tau).sin() - phase.sin());
+        let lat_dot = p.amplitude * w * (phase + w * tau).cos();
+        let fwd = p.v_p * tau;
+        let w_hd = [
+            w_h0[0] + fx * fwd - fy * lat,
+            w_h0[1] + fy * fwd + fx * lat,
+            w_h0[2],
+        ];
+        let w_hd_dot = [fx * p.v_p - fy * lat_dot, fy * p.v_p + fx * lat_dot, 0.0];
+        let cmd = flat_law(cx, model.rear, w_hd, w_hd_dot, Phase::Approach)?;
+        let next = Approach {
+            start: Some((w_h0, t0)),
+        };
+        Ok(Step::Command(cmd, PhaseState::Approach(next)))
+    }
+}
+
+/// The whole robot on the front plane: the flat-plane law, the head on (46).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct OnFront {
+    /// Start of target (46): head pose and time at the end of the head adaptive motion.
+    pub w_h0: [f64; 3],
+    pub t0: f64,
+}
+
+impl OnFront {
+    fn step<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>(
+        self,
+        cx: &mut Cycle<R, N, NJ, MC>,
+    ) -> Result<Step<NJ>, ControlError> {
+        let (w_hd, w_hd_dot) = head_trajectory(&cx.model.params, self.w_h0, self.t0, cx.m.t);
+        let cmd = flat_law(cx, cx.model.front, w_hd, w_hd_dot, Phase::OnFront)?;
+        Ok(Step::Command(cmd, PhaseState::OnFront(self)))
+    }
+}
+
+/// Flat-plane law (26) with every wheel on `plane`; pitch joints held at 0.
+fn flat_law<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>(
+    cx: &mut Cycle<R, N, NJ, MC>,
+    plane: FrontPlane<f64>,
+    w_hd: [f64; 3],
+    w_hd_dot: [f64; 3],
+    phase: Phase,
+) -> Result<Command<NJ>, ControlError> {
+    let (model, m) = (cx.model, cx.m);
+    let w_h = Model::<R, N, NJ, MC>::head_pose(&plane, m);
+    let s = model.state(w_h, m.psi, [0.0; 3], None);
+    let b = &mut cx.ws.bundle;
+    model.robot.evaluate(Config::Flat, &s, b)?;
+    let v = model.head_velocity(w_h, w_hd, w_hd_dot);
+    let psi_f = triangular_solve(&b.a1, &b.b1, &v, N);
+    let mut psi_dot = [0.0; NJ];
+    for k in 0..N {
+        psi_dot[2 * k] = psi_f[k];
+    }
+    for k in 1..N {
+        psi_dot[2 * k - 1] = model.params.hold_rate(m.psi[2 * k - 1]);
+    }
+    let mut status = Status::new(phase);
+    status.w_h = w_h;
+    status.w_hd = w_hd;
+    status.i_fe = N;
+    status.i_re = N + 1;
+    status.cond_a = crate::pinv::condition_from_gram(&(b.a1.transpose() * b.a1));
+    Ok(Command { psi_dot, status })
+}

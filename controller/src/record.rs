@@ -1,0 +1,140 @@
+//! A record as text cells, one per column of a tabular log: each field of
+//! [`crate::Status`] names its columns where it is declared, so that a
+//! field added there reaches the log (and, through serde, the line
+//! protocol) with no other change.
+
+use crate::messages::{ConnectionVariable, Phase};
+
+/// A value written as text cells and read back from them.
+pub trait Cells {
+    /// Append this value's cells (numbers in the shortest form that reads
+    /// back to the same `f64`, flags as `1`/`0`).
+    fn write(&self, out: &mut Vec<String>);
+    /// Read this value from the next cells; `None` if one does not parse.
+    fn read(&mut self, cells: &mut dyn Iterator<Item = &str>) -> Option<()>;
+}
+
+impl Cells for f64 {
+    fn write(&self, out: &mut Vec<String>) {
+        out.push(format!("{self}"));
+    }
+    fn read(&mut self, cells: &mut dyn Iterator<Item = &str>) -> Option<()> {
+        *self = cells.next()?.parse().ok()?;
+        Some(())
+    }
+}
+
+impl Cells for usize {
+    fn write(&self, out: &mut Vec<String>) {
+        out.push(self.to_string());
+    }
+    fn read(&mut self, cells: &mut dyn Iterator<Item = &str>) -> Option<()> {
+        *self = cells.next()?.parse().ok()?;
+        Some(())
+    }
+}
+
+impl Cells for bool {
+    fn write(&self, out: &mut Vec<String>) {
+        out.push(if *self { "1" } else { "0" }.to_string());
+    }
+    fn read(&mut self, cells: &mut dyn Iterator<Item = &str>) -> Option<()> {
+        *self = cells.next()? == "1";
+        Some(())
+    }
+}
+
+impl Cells for Phase {
+    fn write(&self, out: &mut Vec<String>) {
+        out.push(self.name().to_string());
+    }
+    fn read(&mut self, cells: &mut dyn Iterator<Item = &str>) -> Option<()> {
+        *self = Phase::from_name(cells.next()?)?;
+        Some(())
+    }
+}
+
+impl<const K: usize> Cells for [f64; K] {
+    fn write(&self, out: &mut Vec<String>) {
+        self.iter().for_each(|x| x.write(out));
+    }
+    fn read(&mut self, cells: &mut dyn Iterator<Item = &str>) -> Option<()> {
+        self.iter_mut().try_for_each(|x| x.read(cells))
+    }
+}
+
+/// All three values, then how many mean something.
+impl Cells for ConnectionVariable {
+    fn write(&self, out: &mut Vec<String>) {
+        self.values.write(out);
+        self.len.write(out);
+    }
+    fn read(&mut self, cells: &mut dyn Iterator<Item = &str>) -> Option<()> {
+        self.values.read(cells)?;
+        self.len.read(cells)
+    }
+}
+
+/// Declares a struct whose fields each name their columns
+/// (`pub field: Type => ["column", ...]`), with `COLUMNS`, `write_cells`
+/// and `read_cells` over them in declaration order.
+macro_rules! record {
+    (
+        $(#[$meta:meta])*
+        pub struct $name:ident {
+            $(
+                $(#[$field_meta:meta])*
+                pub $field:ident : $ty:ty => [$($column:literal),+ $(,)?]
+            ),* $(,)?
+        }
+    ) => {
+        $(#[$meta])*
+        pub struct $name {
+            $(
+                $(#[$field_meta])*
+                pub $field: $ty,
+            )*
+        }
+
+        impl $name {
+            /// The record's columns, in the order of its cells.
+            pub const COLUMNS: &'static [&'static str] = &[$($($column),+),*];
+
+            /// Append one cell per column of [`Self::COLUMNS`].
+            pub fn write_cells(&self, out: &mut Vec<String>) {
+                $(Cells::write(&self.$field, out);)*
+            }
+
+            /// Read the record from one cell per column; `None` if a cell does not parse.
+            pub fn read_cells(&mut self, cells: &mut dyn Iterator<Item = &str>) -> Option<()> {
+                $(Cells::read(&mut self.$field, cells)?;)*
+                Some(())
+            }
+        }
+    };
+}
+
+pub(crate) use record;
+
+#[cfg(test)]
+mod tests {
+    use crate::{Phase, Status};
+
+    /// Every field writes as many cells as it names columns, and reads back.
+    #[test]
+    fn status_cells_match_its_columns_and_read_back() {
+        let mut s = Status::new(Phase::Straddle);
+        s.r.values = [0.029, -1e-300, 0.5];
+        s.r.len = 2;
+        s.cond_a = f64::INFINITY;
+        s.head_bias = 0.1 + 0.2;
+        s.warming_up = true;
+        let mut cells = Vec::new();
+        s.write_cells(&mut cells);
+        assert_eq!(cells.len(), Status::COLUMNS.len());
+        let mut back = Status::new(Phase::Approach);
+        back.read_cells(&mut cells.iter().map(String::as_str))
+            .unwrap();
+        assert_eq!(back, s);
+    }
+}

@@ -1,0 +1,121 @@
+//! Configuration files as the controller needs them: a scenario file's
+//! robot, terrain estimate and `[controller]` table (what `serve` reads),
+//! and robot files. The simulation's part of a scenario is in
+//! [`crate::sim::scenario`].
+
+use controller::{Params, SetupError, Terrain};
+use kinematics::Geometry;
+use kinematics::file::{FileError, from_toml, read_text};
+use serde::Deserialize;
+use std::path::Path;
+
+/// What a controller is built from.
+#[derive(Clone, Debug)]
+pub struct Setup {
+    /// The scenario file, as errors name it.
+    pub file: String,
+    /// The robot file it names (relative to the workspace root).
+    pub robot_file: String,
+    pub geometry: Geometry,
+    /// The terrain the controller is told (a simulation may add an error to the truth).
+    pub terrain: Terrain,
+    pub params: Params,
+}
+
+/// The controller's part of a scenario file; the other tables are the
+/// simulator's and are not read here.
+#[derive(Deserialize)]
+struct SetupFile {
+    robot: String,
+    terrain: Terrain,
+    controller: Params,
+    #[serde(default)]
+    initial: InitialWave,
+}
+
+/// The approach target continues the wave the initial pose lies on.
+#[derive(Default, Deserialize)]
+struct InitialWave {
+    #[serde(default)]
+    wave_phase: Option<f64>,
+}
+
+impl Setup {
+    /// The controller's part of scenario file `path` (robot files relative to `root`).
+    pub fn from_file(path: &Path, root: &Path) -> Result<Setup, FileError> {
+        let (file, text) = read_text(path)?;
+        let raw: SetupFile =
+            from_toml(&text, &file).map_err(|e| e.with_hint(hint(&text, Kind::Scenario)))?;
+        let params = Params {
+            approach_phase: raw.initial.wave_phase.unwrap_or(0.0),
+            ..raw.controller
+        };
+        Setup::new(&file, &text, root, raw.robot, raw.terrain, params)
+    }
+
+    /// Validate a scenario's controller part (`file` with `text`, for errors):
+    /// the robot file loads, the controller accepts the terrain and the parameters.
+    pub fn new(
+        file: &str,
+        text: &str,
+        root: &Path,
+        robot_file: String,
+        terrain: Terrain,
+        params: Params,
+    ) -> Result<Setup, FileError> {
+        let at = |key: &str, reason: String| FileError::at_key(file, text, key, reason);
+        let geometry = Geometry::from_file(root.join(&robot_file))
+            .map_err(|e| at("robot", format!("cannot use the robot file ({e})")))?;
+        terrain.check().map_err(|e| match e {
+            SetupError::TerrainNotFinite(key) => at(&format!("terrain.{key}"), e.to_string()),
+            _ => at("terrain.theta_front", e.to_string()),
+        })?;
+        params.check(&geometry).map_err(|e| match e {
+            SetupError::Parameter { name, reason } => at(&format!("controller.{name}"), reason),
+            other => at("controller", other.to_string()),
+        })?;
+        Ok(Setup {
+            file: file.to_string(),
+            robot_file,
+            geometry,
+            terrain,
+            params,
+        })
+    }
+}
+
+/// A robot file, with a hint when it looks like a scenario file.
+pub fn robot_file(path: &Path) -> Result<Geometry, FileError> {
+    let (file, text) = read_text(path)?;
+    Geometry::from_toml(&text, &file).map_err(|e| e.with_hint(hint(&text, Kind::Robot)))
+}
+
+/// The kinds of configuration file a command takes.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    Robot,
+    Scenario,
+}
+
+/// A hint when a file of one kind is given where another is expected.
+pub fn hint(text: &str, expected: Kind) -> &'static str {
+    let robot = text.contains("max_connection_wheels") || text.contains("wheel_radius");
+    let scenario = text.contains("[controller]") || text.contains("[terrain]");
+    match expected {
+        Kind::Robot if scenario => {
+            " (this looks like a scenario file; give the robot file it names, e.g. robots/paper.toml)"
+        }
+        Kind::Scenario if robot && !scenario => {
+            " (this looks like a robot file; give a scenario file, e.g. scenarios/condition1.toml)"
+        }
+        _ => "",
+    }
+}
+
+/// Call `visitor` with the generated robot of `setup` (checked against its robot file).
+pub fn visit_robot<V: kinematics::interface::RobotVisitor>(
+    setup: &Setup,
+    visitor: V,
+) -> anyhow::Result<V::Output> {
+    crate::generated_robot::visit(&setup.file, &setup.robot_file, &setup.geometry, visitor)
+}
