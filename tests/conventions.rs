@@ -109,7 +109,7 @@ fn triangular_case<const N: usize, const NJ: usize, const MC: usize>(
     robot: &impl RobotKinematics<N, NJ, MC>,
 ) {
     let g = robot.geometry().clone();
-    let mut rng = Rng(11);
+    let mut rng = Rng::new(11);
     let mut b = Bundle::<N, MC>::zeros();
     for config in all_configs(&g) {
         for _ in 0..50 {
@@ -173,7 +173,7 @@ fn a_pose_built_from_the_head_equals_the_same_pose_built_from_a_rear_wheel() {
         generated::paper::geometry(),
         generated::n5_unequal::geometry(),
     ] {
-        let mut rng = Rng(5);
+        let mut rng = Rng::new(5);
         for _ in 0..100 {
             let psi: Vec<f64> = (0..g.joints()).map(|_| rng.uniform(-1.2, 1.2)).collect();
             let plane = FrontPlane::new(
@@ -224,7 +224,7 @@ fn body_agreement_case<const N: usize, const NJ: usize, const MC: usize>(
     robot: &impl RobotKinematics<N, NJ, MC>,
 ) {
     let g = robot.geometry().clone();
-    let mut rng = Rng(21);
+    let mut rng = Rng::new(21);
     let mut b = Bundle::<N, MC>::zeros();
     for config in all_configs(&g)
         .into_iter()
@@ -337,7 +337,7 @@ fn rolling_case<const N: usize, const NJ: usize, const MC: usize>(
     robot: &impl RobotKinematics<N, NJ, MC>,
 ) {
     let g = robot.geometry().clone();
-    let mut rng = Rng(31);
+    let mut rng = Rng::new(31);
     let mut b = Bundle::<N, MC>::zeros();
     for config in all_configs(&g)
         .into_iter()

@@ -89,7 +89,7 @@ fn reference<const N: usize, const NJ: usize, const MC: usize>(
 
 #[test]
 fn eval_prints_every_symbol_and_matches_run_time_ad() {
-    let mut rng = common::Rng(9);
+    let mut rng = common::Rng::new(9);
     // straddle, tail, free tail and flat configurations of the paper's robot
     for (i_fe, i_re) in [(2, 5), (1, 3), (6, 9), (8, 10), (9, 10)] {
         let psi: Vec<f64> = (0..17).map(|_| rng.uniform(-0.8, 0.8)).collect();

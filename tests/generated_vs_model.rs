@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{Rng, bundle_entries, random_state, scaled_error};
+use common::{Rng, random_state, scaled_error};
 use generated::{N5Unequal, N7Unequal, Paper};
 use kinematics::{
     Bundle, FiniteDifference, ForwardAd, HeadBundle, ModelRobot, RobotKinematics, all_configs,
@@ -19,7 +19,7 @@ fn largest_error<const N: usize, const NJ: usize, const MC: usize>(
     seed: u64,
 ) -> f64 {
     let g = robot.geometry().clone();
-    let mut rng = Rng(seed);
+    let mut rng = Rng::new(seed);
     let (mut got, mut want) = (Bundle::<N, MC>::zeros(), Bundle::<N, MC>::zeros());
     let mut worst: f64 = 0.0;
     for config in all_configs(&g) {
@@ -28,9 +28,10 @@ fn largest_error<const N: usize, const NJ: usize, const MC: usize>(
             robot.evaluate(config, &s, &mut got).unwrap();
             reference.evaluate(config, &s, &mut want).unwrap();
             assert_eq!(got.dims, want.dims);
-            for ((name, a), (_, b)) in bundle_entries(&got).iter().zip(bundle_entries(&want)) {
+            for ((name, i, j, a), (.., b)) in got.values().into_iter().zip(want.values()) {
+                let name = format!("{name}[({i}, {j})]");
                 assert!(a.is_finite(), "{config}: {name} not finite at {s:?}");
-                let e = scaled_error(*a, b);
+                let e = scaled_error(a, b);
                 worst = worst.max(e);
                 assert!(
                     e < 1e-12 || states < 1000,
@@ -53,23 +54,9 @@ fn largest_error<const N: usize, const NJ: usize, const MC: usize>(
             let s = random_state::<NJ>(&mut rng, &g);
             robot.evaluate_head(&s, &mut hg);
             reference.evaluate_head(&s, &mut hw);
-            let pairs = hg
-                .r_h
-                .iter()
-                .chain(hg.j_h.iter())
-                .chain(hg.d.iter())
-                .chain(hg.eta.iter())
-                .chain([&hg.v])
-                .zip(
-                    hw.r_h
-                        .iter()
-                        .chain(hw.j_h.iter())
-                        .chain(hw.d.iter())
-                        .chain(hw.eta.iter())
-                        .chain([&hw.v]),
-                );
-            for (a, b) in pairs {
-                let e = scaled_error(*a, *b);
+            let n_h = g.head_adaptive_wheels;
+            for ((.., a), (.., b)) in hg.values(n_h).into_iter().zip(hw.values(n_h)) {
+                let e = scaled_error(a, b);
                 worst = worst.max(e);
                 assert!(
                     e < if states < 1000 { 2e-6 } else { 1e-12 },

@@ -143,19 +143,11 @@ fn crossing_through_the_protocol_equals_the_in_process_run() {
 
 /// Malformed and hostile lines each get one error line naming what is
 /// wrong, and the session goes on: a good line after them is answered.
-#[test]
-fn hostile_lines_each_get_an_error_and_the_session_survives() {
-    let good = |t: f64| {
-        measurement_line(&controller::Measurement {
-            t,
-            head_position: [0.2, 0.146, 0.029],
-            head_axis: [-1.0, 0.0, 0.0],
-            psi: [0.0; 17],
-        })
-    };
-    let good_text = String::from_utf8(good(1.0)).unwrap();
+/// Lines a client must not send, each with the error kind and code it gets;
+/// `good_text` is a valid measurement line to mangle.
+fn hostile_lines(good_text: &str) -> Vec<(Vec<u8>, &'static str, &'static str)> {
     let deep = "[".repeat(10_000);
-    let hostile: Vec<(Vec<u8>, &str, &str)> = vec![
+    vec![
         (b"not json".to_vec(), "json", "not_an_object"),
         (b"{\"t\": 1.0".to_vec(), "json", "syntax"),
         (b"[1, 2, 3]".to_vec(), "json", "not_an_object"),
@@ -231,7 +223,21 @@ fn hostile_lines_each_get_an_error_and_the_session_survives() {
         (vec![b'x'; 10 * MAX_LINE], "line", "line_too_long"),
         (vec![0xff, 0xfe, b'{', 0x00, 0x80], "json", "not_an_object"),
         (b"{\"t\": 1.0, \xff}".to_vec(), "json", "syntax"),
-    ];
+    ]
+}
+
+#[test]
+fn hostile_lines_each_get_an_error_and_the_session_survives() {
+    let good = |t: f64| {
+        measurement_line(&controller::Measurement {
+            t,
+            head_position: [0.2, 0.146, 0.029],
+            head_axis: [-1.0, 0.0, 0.0],
+            psi: [0.0; 17],
+        })
+    };
+    let good_text = String::from_utf8(good(1.0)).unwrap();
+    let hostile = hostile_lines(&good_text);
     let mut server = Server::start("scenarios/condition1.toml");
     server.send(&good(1.0));
     let first = server.reply();

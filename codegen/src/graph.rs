@@ -6,6 +6,8 @@
 //! are constants), never on the numeric values carried for the trace point,
 //! so the graph is the same whatever state the trace was taken at.
 
+use Bin::{Add, Div, Mul, Sub};
+use Fun::{Cos, Neg, Recip, Sin};
 use std::collections::HashMap;
 
 /// Index of a node.
@@ -252,144 +254,176 @@ impl Graph {
         self.simplify(Node::Bin(op, a, b))
     }
 
+    /// `a + b` with a zero or a negated operand.
+    fn rewrite_add(&mut self, a: Id, b: Id) -> Option<Id> {
+        if self.is(a, 0.0) {
+            return Some(b);
+        }
+        if self.is(b, 0.0) {
+            return Some(a);
+        }
+        if let Some(nb) = self.negated(b) {
+            return Some(self.bin(Sub, a, nb));
+        }
+        if let Some(na) = self.negated(a) {
+            return Some(self.bin(Sub, b, na));
+        }
+        None
+    }
+
+    /// `a - b` of equal operands, with a zero or a negated operand.
+    fn rewrite_sub(&mut self, a: Id, b: Id) -> Option<Id> {
+        if a == b {
+            return Some(self.konst(0.0));
+        }
+        if self.is(b, 0.0) {
+            return Some(a);
+        }
+        if self.is(a, 0.0) {
+            return Some(self.un(Neg, b));
+        }
+        if let Some(nb) = self.negated(b) {
+            return Some(self.bin(Add, a, nb));
+        }
+        if let Some(na) = self.negated(a) {
+            // -x - b = -(x + b)
+            let s = self.bin(Add, na, b);
+            return Some(self.un(Neg, s));
+        }
+        None
+    }
+
+    /// `a * b` with a 0, 1, -1 or negated operand; constants first and folded.
+    fn rewrite_mul(&mut self, a: Id, b: Id) -> Option<Id> {
+        if self.is(a, 0.0) || self.is(b, 0.0) {
+            return Some(self.konst(0.0));
+        }
+        if self.is(a, 1.0) {
+            return Some(b);
+        }
+        if self.is(b, 1.0) {
+            return Some(a);
+        }
+        if self.is(a, -1.0) {
+            return Some(self.un(Neg, b));
+        }
+        if self.is(b, -1.0) {
+            return Some(self.un(Neg, a));
+        }
+        if let Some(na) = self.negated(a) {
+            let m = self.bin(Mul, na, b);
+            return Some(self.un(Neg, m));
+        }
+        if let Some(nb) = self.negated(b) {
+            let m = self.bin(Mul, a, nb);
+            return Some(self.un(Neg, m));
+        }
+        // constants first, so that c1 * (c2 * x) can fold
+        if self.constant(b).is_some() {
+            return Some(self.bin(Mul, b, a));
+        }
+        if let (Some(ca), Node::Bin(Mul, c2, x)) = (self.constant(a), self.node(b))
+            && let Some(cb) = self.constant(c2)
+        {
+            let k = self.konst(ca * cb);
+            return Some(self.bin(Mul, k, x));
+        }
+        None
+    }
+
+    /// `a / b` with a 0, 1, -1, equal or negated operand.
+    fn rewrite_div(&mut self, a: Id, b: Id) -> Option<Id> {
+        if self.is(a, 0.0) {
+            return Some(self.konst(0.0));
+        }
+        if self.is(b, 1.0) {
+            return Some(a);
+        }
+        if self.is(b, -1.0) {
+            return Some(self.un(Neg, a));
+        }
+        if a == b {
+            return Some(self.konst(1.0));
+        }
+        if let Some(na) = self.negated(a) {
+            let m = self.bin(Div, na, b);
+            return Some(self.un(Neg, m));
+        }
+        if let Some(nb) = self.negated(b) {
+            let m = self.bin(Div, a, nb);
+            return Some(self.un(Neg, m));
+        }
+        None
+    }
+
+    /// `-a` of a negation, a constant multiple or a difference.
+    fn rewrite_neg(&mut self, a: Id) -> Option<Id> {
+        if let Some(x) = self.negated(a) {
+            return Some(x);
+        }
+        if let Node::Bin(Mul, c, x) = self.node(a)
+            && let Some(cv) = self.constant(c)
+        {
+            let k = self.konst(-cv);
+            return Some(self.bin(Mul, k, x));
+        }
+        if let Node::Bin(Sub, x, y) = self.node(a) {
+            return Some(self.bin(Sub, y, x));
+        }
+        None
+    }
+
+    /// `1 / a` of a reciprocal.
+    fn rewrite_recip(&mut self, a: Id) -> Option<Id> {
+        if let Node::Un(Recip, x) = self.node(a) {
+            return Some(x);
+        }
+        None
+    }
+
+    /// `sin(-x) = -sin(x)`: odd functions share the node of the argument.
+    fn rewrite_sin(&mut self, a: Id) -> Option<Id> {
+        if let Some(x) = self.negated(a) {
+            let s = self.un(Sin, x);
+            return Some(self.un(Neg, s));
+        }
+        None
+    }
+
+    /// `cos(-x) = cos(x)`: even functions share the node of the argument.
+    fn rewrite_cos(&mut self, a: Id) -> Option<Id> {
+        if let Some(x) = self.negated(a) {
+            return Some(self.un(Cos, x));
+        }
+        None
+    }
+
     fn simplify(&mut self, node: Node) -> Id {
-        use Bin::*;
-        use Fun::{Cos, Neg, Recip, Sin};
         // constant folding
         if node.is_op() && node.operands().all(|i| self.constant(i).is_some()) {
             let v = self.eval(node);
             return self.konst(v);
         }
-        match node {
-            Node::Bin(Add, a, b) => {
-                if self.is(a, 0.0) {
-                    return b;
-                }
-                if self.is(b, 0.0) {
-                    return a;
-                }
-                if let Some(nb) = self.negated(b) {
-                    return self.bin(Sub, a, nb);
-                }
-                if let Some(na) = self.negated(a) {
-                    return self.bin(Sub, b, na);
-                }
-            }
-            Node::Bin(Sub, a, b) => {
-                if a == b {
-                    return self.konst(0.0);
-                }
-                if self.is(b, 0.0) {
-                    return a;
-                }
-                if self.is(a, 0.0) {
-                    return self.un(Neg, b);
-                }
-                if let Some(nb) = self.negated(b) {
-                    return self.bin(Add, a, nb);
-                }
-                if let Some(na) = self.negated(a) {
-                    // -x - b = -(x + b)
-                    let s = self.bin(Add, na, b);
-                    return self.un(Neg, s);
-                }
-            }
-            Node::Bin(Mul, a, b) => {
-                if self.is(a, 0.0) || self.is(b, 0.0) {
-                    return self.konst(0.0);
-                }
-                if self.is(a, 1.0) {
-                    return b;
-                }
-                if self.is(b, 1.0) {
-                    return a;
-                }
-                if self.is(a, -1.0) {
-                    return self.un(Neg, b);
-                }
-                if self.is(b, -1.0) {
-                    return self.un(Neg, a);
-                }
-                if let Some(na) = self.negated(a) {
-                    let m = self.bin(Mul, na, b);
-                    return self.un(Neg, m);
-                }
-                if let Some(nb) = self.negated(b) {
-                    let m = self.bin(Mul, a, nb);
-                    return self.un(Neg, m);
-                }
-                // constants first, so that c1 * (c2 * x) can fold
-                if self.constant(b).is_some() {
-                    return self.bin(Mul, b, a);
-                }
-                if let (Some(ca), Node::Bin(Mul, c2, x)) = (self.constant(a), self.node(b))
-                    && let Some(cb) = self.constant(c2)
-                {
-                    let k = self.konst(ca * cb);
-                    return self.bin(Mul, k, x);
-                }
-            }
-            Node::Bin(Div, a, b) => {
-                if self.is(a, 0.0) {
-                    return self.konst(0.0);
-                }
-                if self.is(b, 1.0) {
-                    return a;
-                }
-                if self.is(b, -1.0) {
-                    return self.un(Neg, a);
-                }
-                if a == b {
-                    return self.konst(1.0);
-                }
-                if let Some(na) = self.negated(a) {
-                    let m = self.bin(Div, na, b);
-                    return self.un(Neg, m);
-                }
-                if let Some(nb) = self.negated(b) {
-                    let m = self.bin(Div, a, nb);
-                    return self.un(Neg, m);
-                }
-            }
-            Node::Un(Neg, a) => {
-                if let Some(x) = self.negated(a) {
-                    return x;
-                }
-                if let Node::Bin(Mul, c, x) = self.node(a)
-                    && let Some(cv) = self.constant(c)
-                {
-                    let k = self.konst(-cv);
-                    return self.bin(Mul, k, x);
-                }
-                if let Node::Bin(Sub, x, y) = self.node(a) {
-                    return self.bin(Sub, y, x);
-                }
-            }
-            Node::Un(Recip, a) => {
-                if let Node::Un(Recip, x) = self.node(a) {
-                    return x;
-                }
-            }
-            // odd and even functions of a negated argument share the node of the argument
-            Node::Un(Sin, a) => {
-                if let Some(x) = self.negated(a) {
-                    let s = self.un(Sin, x);
-                    return self.un(Neg, s);
-                }
-            }
-            Node::Un(Cos, a) => {
-                if let Some(x) = self.negated(a) {
-                    return self.un(Cos, x);
-                }
-            }
+        let rewritten = match node {
+            Node::Bin(Add, a, b) => self.rewrite_add(a, b),
+            Node::Bin(Sub, a, b) => self.rewrite_sub(a, b),
+            Node::Bin(Mul, a, b) => self.rewrite_mul(a, b),
+            Node::Bin(Div, a, b) => self.rewrite_div(a, b),
+            Node::Un(Neg, a) => self.rewrite_neg(a),
+            Node::Un(Recip, a) => self.rewrite_recip(a),
+            Node::Un(Sin, a) => self.rewrite_sin(a),
+            Node::Un(Cos, a) => self.rewrite_cos(a),
             Node::Powi(a, n) => match n {
-                0 => return self.konst(1.0),
-                1 => return a,
-                2 => return self.bin(Mul, a, a),
-                -1 => return self.un(Recip, a),
-                _ => {}
+                0 => Some(self.konst(1.0)),
+                1 => Some(a),
+                2 => Some(self.bin(Mul, a, a)),
+                -1 => Some(self.un(Recip, a)),
+                _ => None,
             },
-            _ => {}
+            _ => None,
+        };
+        if let Some(id) = rewritten {
+            return id;
         }
         // canonical operand order for commutative operations (more sharing)
         let node = match node {

@@ -235,17 +235,38 @@ fn describe(c: Config, n: usize) -> String {
     }
 }
 
-/// Generate the module for geometry `g` read from robot file `source`.
-pub fn generate_robot(g: &Geometry, source: &str) -> Result<RobotModule, GenerateError> {
-    let n = g.wheels;
-    let (nl, njl, mcl) = (
-        Literal::usize_unsuffixed(n),
-        Literal::usize_unsuffixed(g.joints()),
-        Literal::usize_unsuffixed(g.max_connection_joints()),
-    );
-    let mut items = TokenStream::new();
-    let mut arms = TokenStream::new();
-    let mut reports = Vec::new();
+/// Sizes as literals: `N` wheels, `NJ` joints, `MC` connection joints.
+struct Sizes {
+    n: Literal,
+    nj: Literal,
+    mc: Literal,
+}
+
+impl Sizes {
+    fn of(g: &Geometry) -> Sizes {
+        Sizes {
+            n: Literal::usize_unsuffixed(g.wheels),
+            nj: Literal::usize_unsuffixed(g.joints()),
+            mc: Literal::usize_unsuffixed(g.max_connection_joints()),
+        }
+    }
+}
+
+/// The functions of a module, the `evaluate` match arms that call them, and their reports.
+#[derive(Default)]
+struct Functions {
+    items: TokenStream,
+    arms: TokenStream,
+    reports: Vec<FunctionReport>,
+}
+
+/// One bundle function per configuration the robot can be in.
+fn configuration_functions(
+    g: &Geometry,
+    sizes: &Sizes,
+    out: &mut Functions,
+) -> Result<(), GenerateError> {
+    let Sizes { n, nj, mc } = sizes;
     for config in all_configs(g) {
         let name = config.fn_name();
         let (body, counts) = trace_function(
@@ -256,24 +277,30 @@ pub fn generate_robot(g: &Geometry, source: &str) -> Result<RobotModule, Generat
         )?;
         let f = ident(&name);
         let cfg = config_tokens(config);
-        let doc1 = describe(config, n);
+        let doc1 = describe(config, g.wheels);
         let doc2 = counts_doc(&counts);
-        items.extend(quote! {
+        out.items.extend(quote! {
             #[doc = #doc1]
             #[doc = ""]
             #[doc = #doc2]
-            pub fn #f(s: &State<#njl>, out: &mut Bundle<#nl, #mcl>) {
+            pub fn #f(s: &State<#nj>, out: &mut Bundle<#n, #mc>) {
                 out.begin(#cfg);
                 #body
             }
         });
-        arms.extend(quote!(#cfg => #f(state, out),));
-        reports.push(FunctionReport {
+        out.arms.extend(quote!(#cfg => #f(state, out),));
+        out.reports.push(FunctionReport {
             name,
             counts,
             lines: 0,
         });
     }
+    Ok(())
+}
+
+/// The head adaptive motion's function; returns its name.
+fn head_function(g: &Geometry, sizes: &Sizes, out: &mut Functions) -> Result<Ident, GenerateError> {
+    let Sizes { n, nj, .. } = sizes;
     let n_h = g.head_adaptive_wheels;
     let head_name = format!("head_nh{n_h}");
     let (body, counts) = trace_function(
@@ -288,21 +315,37 @@ pub fn generate_robot(g: &Geometry, source: &str) -> Result<RobotModule, Generat
         2 * n_h
     );
     let hdoc2 = counts_doc(&counts);
-    items.extend(quote! {
+    out.items.extend(quote! {
         #[doc = #hdoc1]
         #[doc = ""]
         #[doc = #hdoc2]
-        pub fn #hf(s: &State<#njl>, out: &mut HeadBundle<#nl, #njl>) {
+        pub fn #hf(s: &State<#nj>, out: &mut HeadBundle<#n, #nj>) {
             *out = HeadBundle::default();
             #body
         }
     });
-    reports.push(FunctionReport {
+    out.reports.push(FunctionReport {
         name: head_name,
         counts,
         lines: 0,
     });
+    Ok(hf)
+}
 
+/// The module's constants, its geometry, its type and the `RobotKinematics` impl.
+fn robot_items(
+    g: &Geometry,
+    source: &str,
+    sizes: &Sizes,
+    arms: &TokenStream,
+    hf: &Ident,
+) -> TokenStream {
+    let Sizes {
+        n: nl,
+        nj: njl,
+        mc: mcl,
+    } = sizes;
+    let n_h = g.head_adaptive_wheels;
     let tn = type_name(&g.name);
     let ty = ident(&tn);
     let name_lit = &g.name;
@@ -320,7 +363,7 @@ pub fn generate_robot(g: &Geometry, source: &str) -> Result<RobotModule, Generat
         " Generated kinematics of robot `{}` (from `{source}`).",
         g.name
     );
-    let module = quote! {
+    quote! {
         use kinematics::{Bundle, Config, Geometry, HeadBundle, RobotKinematics, State, UnsupportedConfig};
 
         /// Number of wheels `n`.
@@ -388,6 +431,21 @@ pub fn generate_robot(g: &Geometry, source: &str) -> Result<RobotModule, Generat
             }
         }
 
+    }
+}
+
+/// Generate the module for geometry `g` read from robot file `source`.
+pub fn generate_robot(g: &Geometry, source: &str) -> Result<RobotModule, GenerateError> {
+    let sizes = Sizes::of(g);
+    let mut functions = Functions::default();
+    configuration_functions(g, &sizes, &mut functions)?;
+    let hf = head_function(g, &sizes, &mut functions)?;
+    let robot = robot_items(g, source, &sizes, &functions.arms, &hf);
+    let Functions {
+        items, mut reports, ..
+    } = functions;
+    let module = quote! {
+        #robot
         #items
     };
     let file: syn::File = syn::parse2(module).map_err(|e| GenerateError::Parse {
@@ -413,7 +471,7 @@ pub fn generate_robot(g: &Geometry, source: &str) -> Result<RobotModule, Generat
     );
     Ok(RobotModule {
         name: g.name.clone(),
-        type_name: tn,
+        type_name: type_name(&g.name),
         code: header + &body,
         functions: reports,
     })

@@ -6,7 +6,6 @@ use crate::messages::{Command, Phase, Status};
 use crate::model::Model;
 use crate::phase::{Cycle, PhaseState, Step};
 use crate::pinv::DampedPinv;
-use crate::straddle::Straddling;
 use crate::target::Ramp;
 use kinematics::RobotKinematics;
 use nalgebra::{SMatrix, SVector};
@@ -31,28 +30,26 @@ impl HeadAdaptive {
             close_since: f64::NAN,
         }
     }
+}
 
-    pub(crate) fn step<
-        R: RobotKinematics<N, NJ, MC>,
-        const N: usize,
-        const NJ: usize,
-        const MC: usize,
-    >(
-        mut self,
-        cx: &mut Cycle<R, N, NJ, MC>,
-    ) -> Result<Step<NJ>, ControlError> {
-        let (model, m) = (cx.model, cx.m);
+impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>
+    Cycle<'_, R, N, NJ, MC>
+{
+    /// One cycle of the head adaptive motion: drive `r_h` along its
+    /// target; once it has settled at `[r_w, 0, 0]`, straddling takes over.
+    pub(crate) fn head_adaptive(&mut self, mut st: HeadAdaptive) -> Result<Step<NJ>, ControlError> {
+        let (model, m) = (self.model, self.m);
         let p = &model.params;
         let g = model.geometry();
         // V of the head adaptive motion: the lifting term (38) only (g1 = 0); the
         // joint-limit term would straighten the undulating front part and swing the head.
-        let mut s = model.state([0.0; 3], m.psi, self.w_r, None);
+        let mut s = model.state([0.0; 3], m.psi, st.w_r, None);
         s.redundancy.g1 = 0.0;
-        model.robot.evaluate_head(&s, &mut cx.ws.head);
-        let r_h: [f64; 3] = cx.ws.head.r_h.into();
+        model.robot.evaluate_head(&s, &mut self.ws.head);
+        let r_h: [f64; 3] = self.ws.head.r_h.into();
         let r_final = [g.wheel_radius, 0.0, 0.0];
-        let started = self.ramp.is_some();
-        let ramp = *self.ramp.get_or_insert_with(|| {
+        let started = st.ramp.is_some();
+        let ramp = *st.ramp.get_or_insert_with(|| {
             // d_1 moves at ham_speed, over at least the interpolation time
             let time = (r_h[0] - g.wheel_radius).abs() / p.ham_speed;
             Ramp::new(r_h, r_final, m.t, p.interpolation_time.max(time))
@@ -64,28 +61,27 @@ impl HeadAdaptive {
         // `ham_settle_time` after the interpolation (a single noisy sample
         // inside it is not enough).
         if !(started && ramp.done(m.t) && close) {
-            self.close_since = f64::NAN;
-        } else if self.close_since.is_nan() {
-            self.close_since = m.t;
+            st.close_since = f64::NAN;
+        } else if st.close_since.is_nan() {
+            st.close_since = m.t;
         }
-        if !self.close_since.is_nan() && m.t - self.close_since >= p.ham_settle_time {
+        if !st.close_since.is_nan() && m.t - st.close_since >= p.ham_settle_time {
             let w_h = Model::<R, N, NJ, MC>::head_pose(&model.front, m);
-            let straddle = Straddling::enter(cx, w_h, g.head_adaptive_wheels)?;
+            let straddle = self.enter_straddle(w_h, g.head_adaptive_wheels)?;
             return Ok(Step::Switch(PhaseState::Straddle(straddle)));
         }
-        let cmd = self.command(cx, &ramp, r_h)?;
-        Ok(Step::Command(cmd, PhaseState::HeadAdaptive(self)))
+        let cmd = self.head_adaptive_command(&ramp, r_h)?;
+        Ok(Step::Command(cmd, PhaseState::HeadAdaptive(st)))
     }
 
     /// `psi_dot = J_h^+ (r_hd_dot + K_c (r_hd - r_h)) + (I - J_h^+ J_h) k_v eta^T`
-    /// on joints `1 .. 2 n_h`, `cx.ws.head` holding this cycle's evaluation.
-    fn command<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>(
-        &self,
-        cx: &mut Cycle<R, N, NJ, MC>,
+    /// on joints `1 .. 2 n_h`, `self.ws.head` holding this cycle's evaluation.
+    fn head_adaptive_command(
+        &mut self,
         ramp: &Ramp<3>,
         r_h: [f64; 3],
     ) -> Result<Command<NJ>, ControlError> {
-        let (model, m) = (cx.model, cx.m);
+        let (model, m) = (self.model, self.m);
         let p = &model.params;
         let n_h = model.geometry().head_adaptive_wheels;
         let (r_hd, r_hd_dot) = ramp.at(m.t, p.dt);
@@ -98,10 +94,10 @@ impl HeadAdaptive {
             0.0,
         ]);
         let mut j_h = SMatrix::<f64, 5, NJ>::zeros();
-        j_h.fixed_rows_mut::<3>(0).copy_from(&cx.ws.head.j_h);
+        j_h.fixed_rows_mut::<3>(0).copy_from(&self.ws.head.j_h);
         let pinv = DampedPinv::<NJ>::new(j_h, 3, p.dls_threshold, p.dls_max_damping)
             .map_err(|_| ControlError::Numerical("J_h"))?;
-        let l = cx.ws.head.eta * p.ham_k_v;
+        let l = self.ws.head.eta * p.ham_k_v;
         let rates = pinv.solve(&y) + pinv.null_space(&l);
         let mut psi_dot = [0.0; NJ];
         psi_dot[..2 * n_h].copy_from_slice(&rates.as_slice()[..2 * n_h]);

@@ -195,7 +195,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         let mut phase = self.phase;
         let mut switched = false;
         for _ in Phase::ALL {
-            match phase.step(&mut cx)? {
+            match cx.step(phase)? {
                 Step::Command(mut cmd, next) => {
                     cmd.status.switched |= switched;
                     self.phase = next;

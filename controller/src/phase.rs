@@ -62,19 +62,6 @@ impl PhaseState {
             PhaseState::HeadAdaptive(_) => None,
         }
     }
-
-    /// This phase's part of one cycle.
-    pub fn step<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>(
-        self,
-        cx: &mut Cycle<R, N, NJ, MC>,
-    ) -> Result<Step<NJ>, ControlError> {
-        match self {
-            PhaseState::Approach(a) => a.step(cx),
-            PhaseState::HeadAdaptive(h) => h.step(cx),
-            PhaseState::Straddle(s) => s.step(cx),
-            PhaseState::OnFront(f) => f.step(cx),
-        }
-    }
 }
 
 /// Approach on the rear plane: the flat-plane law toward the edge, the head
@@ -89,20 +76,33 @@ impl Approach {
     pub fn new() -> Self {
         Approach { start: None }
     }
+}
 
-    fn step<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>(
-        self,
-        cx: &mut Cycle<R, N, NJ, MC>,
-    ) -> Result<Step<NJ>, ControlError> {
-        let (model, m) = (cx.model, cx.m);
+impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>
+    Cycle<'_, R, N, NJ, MC>
+{
+    /// This phase's part of one cycle.
+    pub fn step(&mut self, phase: PhaseState) -> Result<Step<NJ>, ControlError> {
+        match phase {
+            PhaseState::Approach(a) => self.approach(a),
+            PhaseState::HeadAdaptive(h) => self.head_adaptive(h),
+            PhaseState::Straddle(s) => self.straddle(s),
+            PhaseState::OnFront(f) => self.on_front(f),
+        }
+    }
+
+    /// One cycle of the approach: the flat-plane law toward the edge, until
+    /// the head is close enough to it for the head adaptive motion.
+    fn approach(&mut self, st: Approach) -> Result<Step<NJ>, ControlError> {
+        let (model, m) = (self.model, self.m);
         let w_h = Model::<R, N, NJ, MC>::head_pose(&model.rear, m);
-        let (w_h0, t0) = self.start.unwrap_or((w_h, m.t));
+        let (w_h0, t0) = st.start.unwrap_or((w_h, m.t));
         let head = nalgebra::Vector3::from(m.head_position);
         if model.front.edge_distance(&head) <= model.params.ham_start_distance {
             // Wheel n_h rests from now on: its pose from the head through the planar chain.
             let n_h = model.geometry().head_adaptive_wheels;
             let s = model.state(w_h, m.psi, [0.0; 3], None);
-            let b = &mut cx.ws.probe;
+            let b = &mut self.ws.probe;
             model
                 .robot
                 .evaluate(Config::Straddle { i_fe: n_h, n_c: 2 }, &s, b)?;
@@ -126,7 +126,7 @@ impl Approach {
             w_h0[2],
         ];
         let w_hd_dot = [fx * p.v_p - fy * lat_dot, fy * p.v_p + fx * lat_dot, 0.0];
-        let cmd = flat_law(cx, model.rear, w_hd, w_hd_dot, Phase::Approach)?;
+        let cmd = self.flat_law(model.rear, w_hd, w_hd_dot, Phase::Approach)?;
         let next = Approach {
             start: Some((w_h0, t0)),
         };
@@ -142,44 +142,44 @@ pub(crate) struct OnFront {
     pub t0: f64,
 }
 
-impl OnFront {
-    fn step<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>(
-        self,
-        cx: &mut Cycle<R, N, NJ, MC>,
-    ) -> Result<Step<NJ>, ControlError> {
-        let (w_hd, w_hd_dot) = head_trajectory(&cx.model.params, self.w_h0, self.t0, cx.m.t);
-        let cmd = flat_law(cx, cx.model.front, w_hd, w_hd_dot, Phase::OnFront)?;
-        Ok(Step::Command(cmd, PhaseState::OnFront(self)))
+impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>
+    Cycle<'_, R, N, NJ, MC>
+{
+    /// One cycle on the front plane: the flat-plane law, the head on (46).
+    fn on_front(&mut self, st: OnFront) -> Result<Step<NJ>, ControlError> {
+        let (w_hd, w_hd_dot) = head_trajectory(&self.model.params, st.w_h0, st.t0, self.m.t);
+        let cmd = self.flat_law(self.model.front, w_hd, w_hd_dot, Phase::OnFront)?;
+        Ok(Step::Command(cmd, PhaseState::OnFront(st)))
     }
-}
 
-/// Flat-plane law (26) with every wheel on `plane`; pitch joints held at 0.
-fn flat_law<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>(
-    cx: &mut Cycle<R, N, NJ, MC>,
-    plane: FrontPlane<f64>,
-    w_hd: [f64; 3],
-    w_hd_dot: [f64; 3],
-    phase: Phase,
-) -> Result<Command<NJ>, ControlError> {
-    let (model, m) = (cx.model, cx.m);
-    let w_h = Model::<R, N, NJ, MC>::head_pose(&plane, m);
-    let s = model.state(w_h, m.psi, [0.0; 3], None);
-    let b = &mut cx.ws.bundle;
-    model.robot.evaluate(Config::Flat, &s, b)?;
-    let v = model.head_velocity(w_h, w_hd, w_hd_dot);
-    let psi_f = triangular_solve(&b.a1, &b.b1, &v, N);
-    let mut psi_dot = [0.0; NJ];
-    for k in 0..N {
-        psi_dot[2 * k] = psi_f[k];
+    /// Flat-plane law (26) with every wheel on `plane`; pitch joints held at 0.
+    fn flat_law(
+        &mut self,
+        plane: FrontPlane<f64>,
+        w_hd: [f64; 3],
+        w_hd_dot: [f64; 3],
+        phase: Phase,
+    ) -> Result<Command<NJ>, ControlError> {
+        let (model, m) = (self.model, self.m);
+        let w_h = Model::<R, N, NJ, MC>::head_pose(&plane, m);
+        let s = model.state(w_h, m.psi, [0.0; 3], None);
+        let b = &mut self.ws.bundle;
+        model.robot.evaluate(Config::Flat, &s, b)?;
+        let v = model.head_velocity(w_h, w_hd, w_hd_dot);
+        let psi_f = triangular_solve(&b.a1, &b.b1, &v, N);
+        let mut psi_dot = [0.0; NJ];
+        for k in 0..N {
+            psi_dot[2 * k] = psi_f[k];
+        }
+        for k in 1..N {
+            psi_dot[2 * k - 1] = model.params.hold_rate(m.psi[2 * k - 1]);
+        }
+        let mut status = Status::new(phase);
+        status.w_h = w_h;
+        status.w_hd = w_hd;
+        status.i_fe = N;
+        status.i_re = N + 1;
+        status.cond_a = crate::pinv::condition_from_gram(&(b.a1.transpose() * b.a1));
+        Ok(Command { psi_dot, status })
     }
-    for k in 1..N {
-        psi_dot[2 * k - 1] = model.params.hold_rate(m.psi[2 * k - 1]);
-    }
-    let mut status = Status::new(phase);
-    status.w_h = w_h;
-    status.w_hd = w_hd;
-    status.i_fe = N;
-    status.i_re = N + 1;
-    status.cond_a = crate::pinv::condition_from_gram(&(b.a1.transpose() * b.a1));
-    Ok(Command { psi_dot, status })
 }

@@ -39,33 +39,6 @@ enum Propagation {
 }
 
 impl Straddling {
-    /// Straddling from the end of the head adaptive motion: `i_fe = 1`,
-    /// `i_re = n_h`, the head at `w_h` on the front plane.
-    pub fn enter<
-        R: RobotKinematics<N, NJ, MC>,
-        const N: usize,
-        const NJ: usize,
-        const MC: usize,
-    >(
-        cx: &mut Cycle<R, N, NJ, MC>,
-        w_h: [f64; 3],
-        n_h: usize,
-    ) -> Result<Straddling, ControlError> {
-        let t = cx.m.t;
-        let mut st = Straddling {
-            i_fe: 1,
-            i_re: n_h,
-            front_transition: false,
-            w_h0: w_h,
-            t0: t,
-            r_ramp: Ramp::new([0.0; 3], [0.0; 3], t, 0.0),
-            psi_ramp: Ramp::new([0.0], [0.0], t, 0.0),
-            lift_since: t,
-        };
-        st.restart_r_ramp(cx, w_h)?;
-        Ok(st)
-    }
-
     fn config(&self, n: usize) -> Config {
         if self.i_re <= n {
             Config::Straddle {
@@ -75,179 +48,6 @@ impl Straddling {
         } else {
             Config::FreeTail { i_fe: self.i_fe }
         }
-    }
-
-    /// Evaluate this configuration into `cx.ws.bundle` (at the head
-    /// feedback's offset, while it runs).
-    fn evaluate<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>(
-        &self,
-        cx: &mut Cycle<R, N, NJ, MC>,
-        w_h: [f64; 3],
-    ) -> Result<(), ControlError> {
-        let offset = cx.feedback.offset(self.i_fe, cx.model.params.head_feedback);
-        let s = cx.model.state(w_h, cx.m.psi, [0.0; 3], offset);
-        cx.model
-            .robot
-            .evaluate(self.config(N), &s, &mut cx.ws.bundle)?;
-        Ok(())
-    }
-
-    /// Restart the interpolation of `r` from its present value (after a switch).
-    fn restart_r_ramp<
-        R: RobotKinematics<N, NJ, MC>,
-        const N: usize,
-        const NJ: usize,
-        const MC: usize,
-    >(
-        &mut self,
-        cx: &mut Cycle<R, N, NJ, MC>,
-        w_h: [f64; 3],
-    ) -> Result<(), ControlError> {
-        self.evaluate(cx, w_h)?;
-        let b = &cx.ws.bundle;
-        let r: [f64; 3] = b.r.into();
-        let mut end = [cx.model.geometry().wheel_radius, 0.0, 0.0];
-        let k = b.dims.r_len;
-        end[k..].copy_from_slice(&r[k..]);
-        self.r_ramp = Ramp::new(r, end, cx.m.t, cx.model.params.interpolation_time);
-        Ok(())
-    }
-
-    pub(crate) fn step<
-        R: RobotKinematics<N, NJ, MC>,
-        const N: usize,
-        const NJ: usize,
-        const MC: usize,
-    >(
-        mut self,
-        cx: &mut Cycle<R, N, NJ, MC>,
-    ) -> Result<Step<NJ>, ControlError> {
-        let w_h = Model::<R, N, NJ, MC>::head_pose(&cx.model.front, cx.m);
-        let mut switched = false;
-        // Propagation of the connection part (12)-(18); at most a few switches a cycle.
-        for _ in 0..4 {
-            match self.propagate(cx, w_h)? {
-                Propagation::Kept => break,
-                Propagation::Switched => switched = true,
-                Propagation::OnFront => {
-                    let on_front = OnFront {
-                        w_h0: self.w_h0,
-                        t0: self.t0,
-                    };
-                    return Ok(Step::Switch(PhaseState::OnFront(on_front)));
-                }
-            }
-        }
-        let config = self.config(N);
-        cx.feedback
-            .update(cx.model, cx.ws, cx.m, config, w_h, self.i_fe)?;
-        let mut cmd = self.law(cx, w_h)?;
-        cmd.status.switched = switched;
-        Ok(Step::Command(cmd, PhaseState::Straddle(self)))
-    }
-
-    /// Evaluate the present configuration and apply the first propagation
-    /// rule that holds: the rear-end transition (12)-(13), the start of a
-    /// front-end transition (14)-(17) or its end (18).
-    fn propagate<
-        R: RobotKinematics<N, NJ, MC>,
-        const N: usize,
-        const NJ: usize,
-        const MC: usize,
-    >(
-        &mut self,
-        cx: &mut Cycle<R, N, NJ, MC>,
-        w_h: [f64; 3],
-    ) -> Result<Propagation, ControlError> {
-        self.evaluate(cx, w_h)?;
-        let (p, t) = (&cx.model.params, cx.m.t);
-        let n_c = self.i_re - self.i_fe + 1;
-        let c_psi_1 = cx.m.psi[2 * self.i_fe - 1];
-        if !self.front_transition && self.i_re <= N && n_c < p.n_c_max {
-            // rear-end transition (12)-(13)
-            self.i_re += 1;
-            self.lift_since = t;
-            self.restart_r_ramp(cx, w_h)?;
-            return Ok(Propagation::Switched);
-        }
-        if !self.front_transition
-            && cx.ws.bundle.d_e < p.eps_d
-            && (self.i_re > N || n_c > p.n_c_min)
-        {
-            // front-end transition starts (14)-(15): add c_psi_1 (16)-(17)
-            self.front_transition = true;
-            self.psi_ramp = Ramp::new([c_psi_1], [0.0], t, p.interpolation_time);
-            return Ok(Propagation::Switched);
-        }
-        if self.front_transition && self.psi_ramp.done(t) && c_psi_1.abs() < p.eps_psi {
-            // front-end transition ends (18)
-            self.i_fe += 1;
-            self.front_transition = false;
-            self.lift_since = t;
-            if self.i_fe == N {
-                return Ok(Propagation::OnFront);
-            }
-            self.restart_r_ramp(cx, w_h)?;
-            return Ok(Propagation::Switched);
-        }
-        Ok(Propagation::Kept)
-    }
-
-    /// (26), (31), (32) for the configuration in `cx.ws.bundle`.
-    fn law<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>(
-        &self,
-        cx: &mut Cycle<R, N, NJ, MC>,
-        w_h: [f64; 3],
-    ) -> Result<Command<NJ>, ControlError> {
-        let (model, m) = (cx.model, cx.m);
-        let b = &cx.ws.bundle;
-        let d = b.dims;
-        let p = &model.params;
-        let (w_hd, w_hd_dot) = self.head_target(p, m.t);
-        let v = model.head_velocity(w_h, w_hd, w_hd_dot);
-        // (26)
-        let psi_f = triangular_solve(&b.a1, &b.b1, &v, d.n_f);
-        let task = self.task(cx, &v, &psi_f);
-        let pinv = DampedPinv::<MC>::new(task.h3, task.rows, p.dls_threshold, p.dls_max_damping)
-            .map_err(|_| ControlError::Numerical("H3-tilde"))?;
-        let b = &cx.ws.bundle;
-        let ramp = if p.lift_ramp_time > 0.0 {
-            ((m.t - self.lift_since) / p.lift_ramp_time).clamp(0.0, 1.0)
-        } else {
-            1.0
-        };
-        let l = b.eta * (p.k_v * ramp);
-        // (31)
-        let psi_c = pinv.solve(&task.rhs) + pinv.null_space(&l);
-        // (32)
-        let w_r_dot = b.je1 * v + b.je2 * psi_f + b.je3 * psi_c;
-        let psi_r = triangular_solve(&b.a2, &b.b2, &w_r_dot, d.n_r);
-        let psi_dot = self.joint_rates(cx, &psi_f, &psi_c, &psi_r);
-        let b = &cx.ws.bundle;
-        let mut status = Status::new(Phase::Straddle);
-        status.i_fe = self.i_fe;
-        status.i_re = self.i_re;
-        status.front_transition = self.front_transition;
-        status.w_h = w_h;
-        status.w_hd = w_hd;
-        status.r = ConnectionVariable {
-            values: b.r.into(),
-            len: d.r_len,
-        };
-        status.r_d = ConnectionVariable {
-            values: task.r_d,
-            len: d.r_len,
-        };
-        status.sigma_min = pinv.sigma_min;
-        status.damping = pinv.damping;
-        status.head_bias = cx
-            .feedback
-            .offset(self.i_fe, p.head_feedback)
-            .map_or(0.0, |o| o[0]);
-        let a2je1 = b.a2 * b.je1;
-        let gram: Matrix3<f64> = b.a1.transpose() * b.a1 + a2je1.transpose() * a2je1;
-        status.cond_a = condition_from_gram(&gram);
-        Ok(Command { psi_dot, status })
     }
 
     /// Target (46) with its heading interpolated from the value at the end
@@ -264,18 +64,193 @@ impl Straddling {
         (w_hd[2], w_hd_dot[2]) = (th[0], th_dot[0]);
         (w_hd, w_hd_dot)
     }
+}
+
+/// Straddling's part of a cycle.
+impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>
+    Cycle<'_, R, N, NJ, MC>
+{
+    /// Straddling from the end of the head adaptive motion: `i_fe = 1`,
+    /// `i_re = n_h`, the head at `w_h` on the front plane.
+    pub fn enter_straddle(
+        &mut self,
+        w_h: [f64; 3],
+        n_h: usize,
+    ) -> Result<Straddling, ControlError> {
+        let t = self.m.t;
+        let mut st = Straddling {
+            i_fe: 1,
+            i_re: n_h,
+            front_transition: false,
+            w_h0: w_h,
+            t0: t,
+            r_ramp: Ramp::new([0.0; 3], [0.0; 3], t, 0.0),
+            psi_ramp: Ramp::new([0.0], [0.0], t, 0.0),
+            lift_since: t,
+        };
+        self.restart_r_ramp(&mut st, w_h)?;
+        Ok(st)
+    }
+
+    /// Evaluate this configuration into `self.ws.bundle` (at the head
+    /// feedback's offset, while it runs).
+    fn evaluate_straddle(&mut self, st: &Straddling, w_h: [f64; 3]) -> Result<(), ControlError> {
+        let offset = self
+            .feedback
+            .offset(st.i_fe, self.model.params.head_feedback);
+        let s = self.model.state(w_h, self.m.psi, [0.0; 3], offset);
+        self.model
+            .robot
+            .evaluate(st.config(N), &s, &mut self.ws.bundle)?;
+        Ok(())
+    }
+
+    /// Restart the interpolation of `r` from its present value (after a switch).
+    fn restart_r_ramp(&mut self, st: &mut Straddling, w_h: [f64; 3]) -> Result<(), ControlError> {
+        self.evaluate_straddle(st, w_h)?;
+        let b = &self.ws.bundle;
+        let r: [f64; 3] = b.r.into();
+        let mut end = [self.model.geometry().wheel_radius, 0.0, 0.0];
+        let k = b.dims.r_len;
+        end[k..].copy_from_slice(&r[k..]);
+        st.r_ramp = Ramp::new(r, end, self.m.t, self.model.params.interpolation_time);
+        Ok(())
+    }
+
+    /// One straddling cycle: propagate the connection part, then the law.
+    pub(crate) fn straddle(&mut self, mut st: Straddling) -> Result<Step<NJ>, ControlError> {
+        let w_h = Model::<R, N, NJ, MC>::head_pose(&self.model.front, self.m);
+        let mut switched = false;
+        // Propagation of the connection part (12)-(18); at most a few switches a cycle.
+        for _ in 0..4 {
+            match self.propagate(&mut st, w_h)? {
+                Propagation::Kept => break,
+                Propagation::Switched => switched = true,
+                Propagation::OnFront => {
+                    let on_front = OnFront {
+                        w_h0: st.w_h0,
+                        t0: st.t0,
+                    };
+                    return Ok(Step::Switch(PhaseState::OnFront(on_front)));
+                }
+            }
+        }
+        let config = st.config(N);
+        self.feedback
+            .update(self.model, self.ws, self.m, config, w_h, st.i_fe)?;
+        let mut cmd = self.straddle_law(&st, w_h)?;
+        cmd.status.switched = switched;
+        Ok(Step::Command(cmd, PhaseState::Straddle(st)))
+    }
+
+    /// Evaluate the present configuration and apply the first propagation
+    /// rule that holds: the rear-end transition (12)-(13), the start of a
+    /// front-end transition (14)-(17) or its end (18).
+    fn propagate(
+        &mut self,
+        st: &mut Straddling,
+        w_h: [f64; 3],
+    ) -> Result<Propagation, ControlError> {
+        self.evaluate_straddle(st, w_h)?;
+        let (p, t) = (&self.model.params, self.m.t);
+        let n_c = st.i_re - st.i_fe + 1;
+        let c_psi_1 = self.m.psi[2 * st.i_fe - 1];
+        if !st.front_transition && st.i_re <= N && n_c < p.n_c_max {
+            // rear-end transition (12)-(13)
+            st.i_re += 1;
+            st.lift_since = t;
+            self.restart_r_ramp(st, w_h)?;
+            return Ok(Propagation::Switched);
+        }
+        if !st.front_transition && self.ws.bundle.d_e < p.eps_d && (st.i_re > N || n_c > p.n_c_min)
+        {
+            // front-end transition starts (14)-(15): add c_psi_1 (16)-(17)
+            st.front_transition = true;
+            st.psi_ramp = Ramp::new([c_psi_1], [0.0], t, p.interpolation_time);
+            return Ok(Propagation::Switched);
+        }
+        if st.front_transition && st.psi_ramp.done(t) && c_psi_1.abs() < p.eps_psi {
+            // front-end transition ends (18)
+            st.i_fe += 1;
+            st.front_transition = false;
+            st.lift_since = t;
+            if st.i_fe == N {
+                return Ok(Propagation::OnFront);
+            }
+            self.restart_r_ramp(st, w_h)?;
+            return Ok(Propagation::Switched);
+        }
+        Ok(Propagation::Kept)
+    }
+
+    /// (26), (31), (32) for the configuration in `self.ws.bundle`.
+    fn straddle_law(
+        &mut self,
+        st: &Straddling,
+        w_h: [f64; 3],
+    ) -> Result<Command<NJ>, ControlError> {
+        let (model, m) = (self.model, self.m);
+        let b = &self.ws.bundle;
+        let d = b.dims;
+        let p = &model.params;
+        let (w_hd, w_hd_dot) = st.head_target(p, m.t);
+        let v = model.head_velocity(w_h, w_hd, w_hd_dot);
+        // (26)
+        let psi_f = triangular_solve(&b.a1, &b.b1, &v, d.n_f);
+        let task = self.task(st, &v, &psi_f);
+        let pinv = DampedPinv::<MC>::new(task.h3, task.rows, p.dls_threshold, p.dls_max_damping)
+            .map_err(|_| ControlError::Numerical("H3-tilde"))?;
+        let b = &self.ws.bundle;
+        let ramp = if p.lift_ramp_time > 0.0 {
+            ((m.t - st.lift_since) / p.lift_ramp_time).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        let l = b.eta * (p.k_v * ramp);
+        // (31)
+        let psi_c = pinv.solve(&task.rhs) + pinv.null_space(&l);
+        // (32)
+        let w_r_dot = b.je1 * v + b.je2 * psi_f + b.je3 * psi_c;
+        let psi_r = triangular_solve(&b.a2, &b.b2, &w_r_dot, d.n_r);
+        let psi_dot = self.joint_rates(st, &psi_f, &psi_c, &psi_r);
+        let b = &self.ws.bundle;
+        let mut status = Status::new(Phase::Straddle);
+        status.i_fe = st.i_fe;
+        status.i_re = st.i_re;
+        status.front_transition = st.front_transition;
+        status.w_h = w_h;
+        status.w_hd = w_hd;
+        status.r = ConnectionVariable {
+            values: b.r.into(),
+            len: d.r_len,
+        };
+        status.r_d = ConnectionVariable {
+            values: task.r_d,
+            len: d.r_len,
+        };
+        status.sigma_min = pinv.sigma_min;
+        status.damping = pinv.damping;
+        status.head_bias = self
+            .feedback
+            .offset(st.i_fe, p.head_feedback)
+            .map_or(0.0, |o| o[0]);
+        let a2je1 = b.a2 * b.je1;
+        let gram: Matrix3<f64> = b.a1.transpose() * b.a1 + a2je1.transpose() * a2je1;
+        status.cond_a = condition_from_gram(&gram);
+        Ok(Command { psi_dot, status })
+    }
 
     /// (29)-(30): `H1~ = H1 G1`, `H2~ = H1 G2`, `H3~ = H2`, with rows
     /// `[r; c_psi_1; D]`, and the right-hand side of (31).
-    fn task<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>(
+    fn task(
         &self,
-        cx: &Cycle<R, N, NJ, MC>,
+        st: &Straddling,
         v: &SVector<f64, 3>,
         psi_f: &SVector<f64, N>,
     ) -> StraddleTask<MC> {
-        let (b, m, p) = (&cx.ws.bundle, cx.m, &cx.model.params);
+        let (b, m, p) = (&self.ws.bundle, self.m, &self.model.params);
         let d = b.dims;
-        let (r_d, r_d_dot) = self.r_ramp.at(m.t, p.dt);
+        let (r_d, r_d_dot) = st.r_ramp.at(m.t, p.dt);
         let mut h1 = Task::<3>::zeros();
         let mut h2 = Task::<N>::zeros();
         let mut h3 = Task::<MC>::zeros();
@@ -294,11 +269,11 @@ impl Straddling {
             y[rows] = r_d_dot[i] + p.k_c[i] * (r_d[i] - b.r[i]);
             rows += 1;
         }
-        if self.front_transition {
+        if st.front_transition {
             // c_psi_1 is the first connection joint: H-hat's row [0 0 0 1 0 ..] (17)
             h3[(rows, 0)] = 1.0;
-            let (cd, cd_dot) = self.psi_ramp.at(m.t, p.dt);
-            y[rows] = cd_dot[0] + p.k_c[0] * (cd[0] - m.psi[2 * self.i_fe - 1]);
+            let (cd, cd_dot) = st.psi_ramp.at(m.t, p.dt);
+            y[rows] = cd_dot[0] + p.k_c[0] * (cd[0] - m.psi[2 * st.i_fe - 1]);
             rows += 1;
         }
         if d.r_len > 0 {
@@ -317,19 +292,14 @@ impl Straddling {
     /// Every joint's rate: the front-plane part's yaw joints from (26), the
     /// connection part's from (31), the rear-plane part's yaw joints from
     /// (32), the flat parts' pitch joints held at zero.
-    fn joint_rates<
-        R: RobotKinematics<N, NJ, MC>,
-        const N: usize,
-        const NJ: usize,
-        const MC: usize,
-    >(
+    fn joint_rates(
         &self,
-        cx: &Cycle<R, N, NJ, MC>,
+        st: &Straddling,
         psi_f: &SVector<f64, N>,
         psi_c: &SVector<f64, MC>,
         psi_r: &SVector<f64, N>,
     ) -> [f64; NJ] {
-        let (d, m, p) = (cx.ws.bundle.dims, cx.m, &cx.model.params);
+        let (d, m, p) = (self.ws.bundle.dims, self.m, &self.model.params);
         let mut psi_dot = [0.0; NJ];
         for k in 0..d.n_f {
             psi_dot[2 * k] = psi_f[k]; // yaw joint 2k+1
@@ -337,13 +307,13 @@ impl Straddling {
         for k in 1..d.n_f {
             psi_dot[2 * k - 1] = p.hold_rate(m.psi[2 * k - 1]); // pitch joint 2k
         }
-        let first_c = 2 * self.i_fe; // 1-based joint number
+        let first_c = 2 * st.i_fe; // 1-based joint number
         for c in 0..d.m_c {
             psi_dot[first_c - 1 + c] = psi_c[c];
         }
-        if self.i_re <= N {
+        if st.i_re <= N {
             for k in 0..d.n_r {
-                let yaw = 2 * (self.i_re + k) + 1;
+                let yaw = 2 * (st.i_re + k) + 1;
                 psi_dot[yaw - 1] = psi_r[k];
                 if k > 0 {
                     psi_dot[yaw - 2] = p.hold_rate(m.psi[yaw - 2]);

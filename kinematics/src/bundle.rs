@@ -182,7 +182,24 @@ pub fn bundle<S: Real, D: Differentiator<S>>(
         return out;
     }
 
-    // Connection part: r, J, D (9)-(11), w_r and J_e (22), d_e (14), V and eta (37)-(40).
+    connection_part(g, config, state, diff, &mut out);
+    out
+}
+
+/// The connection part's quantities into `out`, whose front-plane part is
+/// filled: r, J, D (9)-(11), w_r and J_e (22), d_e (14), V and eta
+/// (37)-(40), then the rear-plane part from w_r (21).
+fn connection_part<S: Real, D: Differentiator<S>>(
+    g: &Geometry,
+    config: Config,
+    state: &StateOf<S>,
+    diff: &D,
+    out: &mut BundleOf<S>,
+) {
+    let n = g.wheels;
+    let dims = out.dims;
+    let zero = S::zero();
+    let w_f = out.w_f;
     let i_fe = dims.n_f;
     let conn = ConnectionPart {
         geometry: g,
@@ -200,7 +217,7 @@ pub fn bundle<S: Real, D: Differentiator<S>>(
     let v_row = d_e_at + 1 + dims.n_c;
     out.eta = (0..dims.m_c).map(|k| cj[(v_row, 3 + k)]).collect();
     if dims.r_len == 0 {
-        return out;
+        return;
     }
     out.r = cv[..dims.r_len].to_vec();
     let w_at = conn.w_r_at();
@@ -222,7 +239,21 @@ pub fn bundle<S: Real, D: Differentiator<S>>(
     out.je2 = &dwr_dwf * &out.g2;
     out.je3 = cols(&dwr, 3, dims.m_c);
 
-    // Rear-plane part: wheels i_re+1..=n from w_r (21).
+    rear_part(g, config, state, diff, out);
+}
+
+/// Rear-plane part: wheels `i_re+1..=n` from `w_r` (21).
+fn rear_part<S: Real, D: Differentiator<S>>(
+    g: &Geometry,
+    config: Config,
+    state: &StateOf<S>,
+    diff: &D,
+    out: &mut BundleOf<S>,
+) {
+    let n = g.wheels;
+    let dims = out.dims;
+    let zero = S::zero();
+    let empty = || DMatrix::from_element(0, 0, S::zero());
     if dims.n_r > 0 {
         let rear = PlanarChain {
             geometry: g,
@@ -239,7 +270,6 @@ pub fn bundle<S: Real, D: Differentiator<S>>(
         out.a2 = DMatrix::from_element(0, 3, zero);
         out.b2 = empty();
     }
-    out
 }
 
 /// Assemble the head adaptive motion's quantities for `n_h` at `state`.

@@ -179,3 +179,34 @@ quantities! {
     v "V_h" Scalar |_| (1, 1);
     eta "eta_h" Row |n_h| (1, 2 * n_h);
 }
+
+/// One entry of a quantity: its field, row, column and value.
+pub type Value = (&'static str, usize, usize, f64);
+
+fn values_of<A: Copy>(list: &[Quantity<A>], entries: &[&dyn Entries<f64>], arg: A) -> Vec<Value> {
+    let mut out = Vec::new();
+    for (q, values) in list.iter().zip(entries) {
+        let (rows, cols) = (q.shape)(arg);
+        for i in 0..rows {
+            for j in 0..cols {
+                out.push((q.field, i, j, values.entry(i, j)));
+            }
+        }
+    }
+    out
+}
+
+impl<const N: usize, const MC: usize> Bundle<N, MC> {
+    /// Every entry of every quantity within its shape in the bundle's
+    /// configuration, in the order of [`BUNDLE`].
+    pub fn values(&self) -> Vec<Value> {
+        values_of(&BUNDLE, &self.entries(), self.dims)
+    }
+}
+
+impl<const N: usize, const NJ: usize> HeadBundle<N, NJ> {
+    /// Every entry of every quantity for `n_h`, in the order of [`HEAD`].
+    pub fn values(&self, n_h: usize) -> Vec<Value> {
+        values_of(&HEAD, &self.entries(), n_h)
+    }
+}

@@ -58,23 +58,6 @@ fn time<S>(states: &[S], mut f: impl FnMut(&S)) -> f64 {
     runs[2]
 }
 
-fn entries<const N: usize, const MC: usize>(b: &Bundle<N, MC>) -> impl Iterator<Item = f64> + '_ {
-    b.r.iter()
-        .chain(b.h1.iter())
-        .chain(b.h2.iter())
-        .chain(b.g1.iter())
-        .chain(b.g2.iter())
-        .chain(b.je1.iter())
-        .chain(b.je2.iter())
-        .chain(b.je3.iter())
-        .chain(b.a1.iter())
-        .chain(b.b1.iter())
-        .chain(b.a2.iter())
-        .chain(b.b2.iter())
-        .chain(b.eta.iter())
-        .copied()
-}
-
 struct Timings {
     states: usize,
     geometry: Geometry,
@@ -128,6 +111,112 @@ fn control_step_time<
     Ok(step_and_copy - copy)
 }
 
+/// Run-time evaluation of the same model: num-dual, forward and central differences.
+type Methods<const N: usize, const NJ: usize, const MC: usize> =
+    [(&'static str, Box<dyn RobotKinematics<N, NJ, MC>>); 3];
+
+fn methods<const N: usize, const NJ: usize, const MC: usize>(g: &Geometry) -> Methods<N, NJ, MC> {
+    [
+        ("num-dual", Box::new(ModelRobot::new(g.clone(), ForwardAd))),
+        (
+            "forward FD",
+            Box::new(ModelRobot::new(g.clone(), FiniteDifference::FORWARD)),
+        ),
+        (
+            "central FD",
+            Box::new(ModelRobot::new(g.clone(), FiniteDifference::CENTRAL)),
+        ),
+    ]
+}
+
+/// The table's name of a configuration, and the kind it stands for (one row per kind).
+fn kind_of(config: Config, wheels: usize) -> (String, String) {
+    let kind = match config {
+        Config::Straddle { n_c, i_fe } if config.is_tail(wheels) => {
+            format!("tail n_c={n_c} (i_fe={i_fe})")
+        }
+        Config::Straddle { n_c, i_fe } => format!("straddle n_c={n_c} (i_fe={i_fe})"),
+        Config::FreeTail { .. } => "free tail".to_string(),
+        Config::Flat => "flat".to_string(),
+    };
+    let key = kind.split(" (").next().unwrap_or_default().to_string();
+    (kind, key)
+}
+
+/// One table row: the generated code's time for `config`, each method's
+/// time and ratio, and each method's largest error against the generated code.
+fn config_row<const N: usize, const NJ: usize, const MC: usize>(
+    robot: &impl RobotKinematics<N, NJ, MC>,
+    methods: &Methods<N, NJ, MC>,
+    config: Config,
+    ss: &[State<NJ>],
+) -> String {
+    let mut out = Bundle::<N, MC>::zeros();
+    let t_gen = time(ss, |s| {
+        robot.evaluate(config, s, &mut out).ok();
+        black_box(&out);
+    });
+    let mut row = vec![format!("{t_gen:.0}")];
+    let mut ratios = Vec::new();
+    let mut errors = Vec::new();
+    for (_, m) in methods {
+        let t = time(ss, |s| {
+            m.evaluate(config, s, &mut out).ok();
+            black_box(&out);
+        });
+        row.push(format!("{t:.0}"));
+        ratios.push(t / t_gen);
+        // accuracy against the generated result, over the same states
+        let (mut want, mut got) = (Bundle::<N, MC>::zeros(), Bundle::<N, MC>::zeros());
+        let mut worst: f64 = 0.0;
+        for s in ss {
+            robot.evaluate(config, s, &mut want).ok();
+            m.evaluate(config, s, &mut got).ok();
+            for ((.., a), (.., b)) in got.values().into_iter().zip(want.values()) {
+                worst = worst.max((a - b).abs() / b.abs().max(1.0));
+            }
+        }
+        errors.push(format!("{worst:.1e}"));
+    }
+    format!(
+        "{} | {:.1}x | {:.1}x | {}",
+        row.join(" | "),
+        ratios[0],
+        ratios[2],
+        errors.join(" | ")
+    )
+}
+
+/// The head adaptive motion's row: times and ratios.
+fn head_row<const N: usize, const NJ: usize, const MC: usize>(
+    robot: &impl RobotKinematics<N, NJ, MC>,
+    methods: &Methods<N, NJ, MC>,
+    ss: &[State<NJ>],
+) -> String {
+    let mut head = kinematics::HeadBundle::<N, NJ>::default();
+    let t_gen = time(ss, |s| {
+        robot.evaluate_head(s, &mut head);
+        black_box(&head);
+    });
+    let others: Vec<f64> = methods
+        .iter()
+        .map(|(_, m)| {
+            time(ss, |s| {
+                m.evaluate_head(s, &mut head);
+                black_box(&head);
+            })
+        })
+        .collect();
+    format!(
+        "{t_gen:.0} | {:.0} | {:.0} | {:.0} | {:.1}x | {:.1}x | | | |",
+        others[0],
+        others[1],
+        others[2],
+        others[0] / t_gen,
+        others[2] / t_gen
+    )
+}
+
 impl RobotVisitor for Timings {
     type Output = Result<()>;
     fn visit<const N: usize, const NJ: usize, const MC: usize, R: RobotKinematics<N, NJ, MC>>(
@@ -136,94 +225,22 @@ impl RobotVisitor for Timings {
     ) -> Result<()> {
         let g = self.geometry.clone();
         let ss = states::<NJ>(self.states);
-        let methods: [(&str, Box<dyn RobotKinematics<N, NJ, MC>>); 3] = [
-            ("num-dual", Box::new(ModelRobot::new(g.clone(), ForwardAd))),
-            (
-                "forward FD",
-                Box::new(ModelRobot::new(g.clone(), FiniteDifference::FORWARD)),
-            ),
-            (
-                "central FD",
-                Box::new(ModelRobot::new(g.clone(), FiniteDifference::CENTRAL)),
-            ),
-        ];
+        let methods = methods::<N, NJ, MC>(&g);
         println!(
             "| configuration | generated [ns] | num-dual [ns] | forward FD [ns] | central FD [ns] | num-dual / gen | central FD / gen | err num-dual | err fwd FD | err central FD |"
         );
         println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
         let mut shown = std::collections::BTreeSet::new();
         for config in all_configs(&g) {
-            // one row per kind of configuration: each n_c, free tail, flat
-            let kind = match config {
-                Config::Straddle { n_c, i_fe } if config.is_tail(g.wheels) => {
-                    format!("tail n_c={n_c} (i_fe={i_fe})")
-                }
-                Config::Straddle { n_c, i_fe } => format!("straddle n_c={n_c} (i_fe={i_fe})"),
-                Config::FreeTail { .. } => "free tail".to_string(),
-                Config::Flat => "flat".to_string(),
-            };
-            let key = kind.split(" (").next().unwrap_or_default().to_string();
-            if !shown.insert(key) {
-                continue;
+            let (kind, key) = kind_of(config, g.wheels);
+            if shown.insert(key) {
+                println!("| {kind} | {} |", config_row(robot, &methods, config, &ss));
             }
-            let mut out = Bundle::<N, MC>::zeros();
-            let t_gen = time(&ss, |s| {
-                robot.evaluate(config, s, &mut out).ok();
-                black_box(&out);
-            });
-            let mut row = vec![format!("{t_gen:.0}")];
-            let mut ratios = Vec::new();
-            let mut errors = Vec::new();
-            for (_, m) in &methods {
-                let t = time(&ss, |s| {
-                    m.evaluate(config, s, &mut out).ok();
-                    black_box(&out);
-                });
-                row.push(format!("{t:.0}"));
-                ratios.push(t / t_gen);
-                // accuracy against the generated result, over the same states
-                let (mut want, mut got) = (Bundle::<N, MC>::zeros(), Bundle::<N, MC>::zeros());
-                let mut worst: f64 = 0.0;
-                for s in &ss {
-                    robot.evaluate(config, s, &mut want).ok();
-                    m.evaluate(config, s, &mut got).ok();
-                    for (a, b) in entries(&got).zip(entries(&want)) {
-                        worst = worst.max((a - b).abs() / b.abs().max(1.0));
-                    }
-                }
-                errors.push(format!("{worst:.1e}"));
-            }
-            println!(
-                "| {kind} | {} | {:.1}x | {:.1}x | {} |",
-                row.join(" | "),
-                ratios[0],
-                ratios[2],
-                errors.join(" | ")
-            );
         }
-        // the head adaptive motion
-        let mut head = kinematics::HeadBundle::<N, NJ>::default();
-        let t_gen = time(&ss, |s| {
-            robot.evaluate_head(s, &mut head);
-            black_box(&head);
-        });
-        let others: Vec<f64> = methods
-            .iter()
-            .map(|(_, m)| {
-                time(&ss, |s| {
-                    m.evaluate_head(s, &mut head);
-                    black_box(&head);
-                })
-            })
-            .collect();
         println!(
-            "| head adaptive n_h={} | {t_gen:.0} | {:.0} | {:.0} | {:.0} | {:.1}x | {:.1}x | | | |",
+            "| head adaptive n_h={} | {}",
             g.head_adaptive_wheels,
-            others[0],
-            others[1],
-            others[2],
-            others[0] / t_gen,
-            others[2] / t_gen
+            head_row(robot, &methods, &ss)
         );
         if let Some(sc) = &self.scenario {
             let t = control_step_time(robot, sc)?;

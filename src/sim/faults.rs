@@ -104,7 +104,13 @@ impl Noise {
         }
     }
 
-    fn uniform(&mut self) -> f64 {
+    /// A source whose SplitMix64 state starts at `state` itself.
+    pub fn from_state(state: u64) -> Noise {
+        Noise { state, spare: None }
+    }
+
+    /// A uniform sample in `[0, 1)`.
+    pub fn uniform(&mut self) -> f64 {
         self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = self.state;
         z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);

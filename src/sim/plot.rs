@@ -201,15 +201,10 @@ pub fn connection(path: &Path, rows: &[Row]) -> Res {
 }
 
 /// Snapshots of the body over the two planes (Figs. 11(a), 12(a)), in an oblique view.
-pub fn motion(
-    path: &Path,
-    g: &Geometry,
-    front: &FrontPlane<f64>,
-    rows: &[Row],
-    snapshots: usize,
-) -> Res {
-    let bodies: Vec<(f64, Vec<Vector3<f64>>)> = (0..snapshots)
-        .filter_map(|i| rows.get(i * (rows.len().saturating_sub(1)) / (snapshots - 1).max(1)))
+/// The robot's centre line at `count` evenly spaced rows.
+fn snapshots(g: &Geometry, rows: &[Row], count: usize) -> Vec<(f64, Vec<Vector3<f64>>)> {
+    (0..count)
+        .filter_map(|i| rows.get(i * (rows.len().saturating_sub(1)) / (count - 1).max(1)))
         .map(|r| {
             (
                 r.t,
@@ -222,7 +217,54 @@ pub fn motion(
                 .points,
             )
         })
-        .collect();
+        .collect()
+}
+
+/// The terrain as grid lines over `[x0, x1] x [y0, y1]`: the rear plane up
+/// to the edge, the front plane beyond it.
+fn terrain_lines(
+    front: &FrontPlane<f64>,
+    (x0, x1, y0, y1): (f64, f64, f64, f64),
+) -> Vec<Vec<(f64, f64, f64)>> {
+    let surface = |x: f64, y: f64| {
+        let p = Vector3::new(x, y, 0.0);
+        if front.x_of(&p) >= 0.0 {
+            // height of the front plane above (x, y)
+            let n = front.normal();
+            front.origin.z - (n.x * (x - front.origin.x) + n.y * (y - front.origin.y)) / n.z
+        } else {
+            0.0
+        }
+    };
+    let steps = 24;
+    let mut lines = Vec::new();
+    for i in 0..=steps {
+        let y = y0 + (y1 - y0) * i as f64 / steps as f64;
+        lines.push(
+            (0..=120)
+                .map(|k| x0 + (x1 - x0) * k as f64 / 120.0)
+                .map(|x| (x, surface(x, y), y))
+                .collect(),
+        );
+        let x = x0 + (x1 - x0) * i as f64 / steps as f64;
+        lines.push(
+            (0..=120)
+                .map(|k| y0 + (y1 - y0) * k as f64 / 120.0)
+                .map(|y| (x, surface(x, y), y))
+                .collect(),
+        );
+    }
+    lines
+}
+
+pub fn motion(
+    path: &Path,
+    g: &Geometry,
+    front: &FrontPlane<f64>,
+    rows: &[Row],
+    snapshots: usize,
+) -> Res {
+    let bodies = self::snapshots(g, rows, snapshots);
     let pts = bodies.iter().flat_map(|(_, b)| b.iter());
     let (mut lo, mut hi) = (
         Vector3::repeat(f64::INFINITY),
@@ -258,29 +300,7 @@ pub fn motion(
         .max_light_lines(4)
         .draw()?;
     // terrain: rear plane up to the edge, front plane beyond it, drawn as grids
-    let surface = |x: f64, y: f64| {
-        let p = Vector3::new(x, y, 0.0);
-        if front.x_of(&p) >= 0.0 {
-            // height of the front plane above (x, y)
-            let n = front.normal();
-            front.origin.z - (n.x * (x - front.origin.x) + n.y * (y - front.origin.y)) / n.z
-        } else {
-            0.0
-        }
-    };
-    let steps = 24;
-    for i in 0..=steps {
-        let y = y0 + (y1 - y0) * i as f64 / steps as f64;
-        let line: Vec<(f64, f64, f64)> = (0..=120)
-            .map(|k| x0 + (x1 - x0) * k as f64 / 120.0)
-            .map(|x| (x, surface(x, y), y))
-            .collect();
-        chart.draw_series(LineSeries::new(line, BLACK.mix(0.15)))?;
-        let x = x0 + (x1 - x0) * i as f64 / steps as f64;
-        let line: Vec<(f64, f64, f64)> = (0..=120)
-            .map(|k| y0 + (y1 - y0) * k as f64 / 120.0)
-            .map(|y| (x, surface(x, y), y))
-            .collect();
+    for line in terrain_lines(front, (x0, x1, y0, y1)) {
         chart.draw_series(LineSeries::new(line, BLACK.mix(0.15)))?;
     }
     let n = bodies.len().max(2) as f64;
