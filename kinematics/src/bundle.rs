@@ -182,93 +182,97 @@ pub fn bundle<S: Real, D: Differentiator<S>>(
         return out;
     }
 
-    connection_part(g, config, state, diff, &mut out);
+    let assembly = Assembly {
+        g,
+        config,
+        state,
+        diff,
+    };
+    assembly.connection_part(&mut out);
     out
 }
 
-/// The connection part's quantities into `out`, whose front-plane part is
-/// filled: r, J, D (9)-(11), w_r and J_e (22), d_e (14), V and eta
-/// (37)-(40), then the rear-plane part from w_r (21).
-fn connection_part<S: Real, D: Differentiator<S>>(
-    g: &Geometry,
+/// What assembling a configuration's bundle reads.
+struct Assembly<'a, S, D> {
+    g: &'a Geometry,
     config: Config,
-    state: &StateOf<S>,
-    diff: &D,
-    out: &mut BundleOf<S>,
-) {
-    let n = g.wheels;
-    let dims = out.dims;
-    let zero = S::zero();
-    let w_f = out.w_f;
-    let i_fe = dims.n_f;
-    let conn = ConnectionPart {
-        geometry: g,
-        i_fe,
-        last: if dims.r_len == 0 { n } else { config.i_re(n) },
-        grounded: dims.r_len > 0,
-    };
-    let mut x = w_f.to_vec();
-    x.extend(joints(&state.psi, config.connection_joints(n)));
-    let (cv, cj) = diff.jacobian(&conn, &x, &state.terrain_params());
-    let d_e_at = conn.d_e_at();
-    out.d_e = cv[d_e_at];
-    out.d = cv[d_e_at + 1..d_e_at + 1 + dims.n_c].to_vec();
-    out.v = cv[d_e_at + 1 + dims.n_c];
-    let v_row = d_e_at + 1 + dims.n_c;
-    out.eta = (0..dims.m_c).map(|k| cj[(v_row, 3 + k)]).collect();
-    if dims.r_len == 0 {
-        return;
-    }
-    out.r = cv[..dims.r_len].to_vec();
-    let w_at = conn.w_r_at();
-    out.w_r = [cv[w_at], cv[w_at + 1], cv[w_at + 2]];
-    let dwr = rows(&cj, w_at, 3);
-    // D = [sin theta_r, -cos theta_r, 0] dw_r/dq_c: the rear-end wheel's (8) as (10).
-    let (s, c) = out.w_r[2].sin_cos();
-    let mut h = DMatrix::from_element(dims.r_len + 1, 3 + dims.m_c, zero);
-    for col in 0..3 + dims.m_c {
-        for row in 0..dims.r_len {
-            h[(row, col)] = cj[(row, col)];
-        }
-        h[(dims.r_len, col)] = dwr[(0, col)] * s - dwr[(1, col)] * c;
-    }
-    out.h1 = cols(&h, 0, 3);
-    out.h2 = cols(&h, 3, dims.m_c);
-    let dwr_dwf = cols(&dwr, 0, 3);
-    out.je1 = &dwr_dwf * &out.g1;
-    out.je2 = &dwr_dwf * &out.g2;
-    out.je3 = cols(&dwr, 3, dims.m_c);
-
-    rear_part(g, config, state, diff, out);
+    state: &'a StateOf<S>,
+    diff: &'a D,
 }
 
-/// Rear-plane part: wheels `i_re+1..=n` from `w_r` (21).
-fn rear_part<S: Real, D: Differentiator<S>>(
-    g: &Geometry,
-    config: Config,
-    state: &StateOf<S>,
-    diff: &D,
-    out: &mut BundleOf<S>,
-) {
-    let n = g.wheels;
-    let dims = out.dims;
-    let zero = S::zero();
-    let empty = || DMatrix::from_element(0, 0, S::zero());
-    if dims.n_r > 0 {
-        let rear = PlanarChain {
+impl<S: Real, D: Differentiator<S>> Assembly<'_, S, D> {
+    /// The connection part's quantities into `out`, whose front-plane part is
+    /// filled: r, J, D (9)-(11), w_r and J_e (22), d_e (14), V and eta
+    /// (37)-(40), then the rear-plane part from w_r (21).
+    fn connection_part(&self, out: &mut BundleOf<S>) {
+        let (g, config, state, diff) = (self.g, self.config, self.state, self.diff);
+        let n = g.wheels;
+        let dims = out.dims;
+        let zero = S::zero();
+        let w_f = out.w_f;
+        let i_fe = dims.n_f;
+        let conn = ConnectionPart {
             geometry: g,
-            first_link: 2 * config.i_re(n) + 1,
-            wheels: dims.n_r,
+            i_fe,
+            last: if dims.r_len == 0 { n } else { config.i_re(n) },
+            grounded: dims.r_len > 0,
         };
-        let mut x = out.w_r.to_vec();
-        x.extend(joints(&state.psi, config.rear_joints(n)));
-        let (rv, rj) = diff.jacobian(&rear, &x, &[]);
-        let (a2, b2) = wheel_constraints(&rv, &rj, dims.n_r);
-        out.a2 = a2;
-        out.b2 = b2;
-    } else {
-        out.a2 = DMatrix::from_element(0, 3, zero);
-        out.b2 = empty();
+        let mut x = w_f.to_vec();
+        x.extend(joints(&state.psi, config.connection_joints(n)));
+        let (cv, cj) = diff.jacobian(&conn, &x, &state.terrain_params());
+        let d_e_at = conn.d_e_at();
+        out.d_e = cv[d_e_at];
+        out.d = cv[d_e_at + 1..d_e_at + 1 + dims.n_c].to_vec();
+        out.v = cv[d_e_at + 1 + dims.n_c];
+        let v_row = d_e_at + 1 + dims.n_c;
+        out.eta = (0..dims.m_c).map(|k| cj[(v_row, 3 + k)]).collect();
+        if dims.r_len == 0 {
+            return;
+        }
+        out.r = cv[..dims.r_len].to_vec();
+        let w_at = conn.w_r_at();
+        out.w_r = [cv[w_at], cv[w_at + 1], cv[w_at + 2]];
+        let dwr = rows(&cj, w_at, 3);
+        // D = [sin theta_r, -cos theta_r, 0] dw_r/dq_c: the rear-end wheel's (8) as (10).
+        let (s, c) = out.w_r[2].sin_cos();
+        let mut h = DMatrix::from_element(dims.r_len + 1, 3 + dims.m_c, zero);
+        for col in 0..3 + dims.m_c {
+            for row in 0..dims.r_len {
+                h[(row, col)] = cj[(row, col)];
+            }
+            h[(dims.r_len, col)] = dwr[(0, col)] * s - dwr[(1, col)] * c;
+        }
+        out.h1 = cols(&h, 0, 3);
+        out.h2 = cols(&h, 3, dims.m_c);
+        let dwr_dwf = cols(&dwr, 0, 3);
+        out.je1 = &dwr_dwf * &out.g1;
+        out.je2 = &dwr_dwf * &out.g2;
+        out.je3 = cols(&dwr, 3, dims.m_c);
+
+        self.rear_part(out);
+    }
+
+    /// Rear-plane part: wheels `i_re+1..=n` from `w_r` (21).
+    fn rear_part(&self, out: &mut BundleOf<S>) {
+        let (g, config) = (self.g, self.config);
+        let n = g.wheels;
+        let dims = out.dims;
+        if dims.n_r > 0 {
+            let rear = PlanarChain {
+                geometry: g,
+                first_link: 2 * config.i_re(n) + 1,
+                wheels: dims.n_r,
+            };
+            let mut x = out.w_r.to_vec();
+            x.extend(joints(&self.state.psi, config.rear_joints(n)));
+            let (rv, rj) = self.diff.jacobian(&rear, &x, &[]);
+            let (a2, b2) = wheel_constraints(&rv, &rj, dims.n_r);
+            out.a2 = a2;
+            out.b2 = b2;
+        } else {
+            out.a2 = DMatrix::from_element(0, 3, S::zero());
+            out.b2 = DMatrix::from_element(0, 0, S::zero());
+        }
     }
 }
 
