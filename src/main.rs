@@ -20,14 +20,22 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Regenerate the kinematics of robot files into generated/src (then rebuild).
-    Generate {
-        /// Robot files in robots/, e.g. robots/paper.toml (every robot file
-        /// there is regenerated either way; naming one checks it first)
-        robots: Vec<String>,
-        /// Print operation counts and lines per generated function.
-        #[arg(short, long)]
-        verbose: bool,
+    /// Print a scenario resolved for another plant (robot, masses, terrain,
+    /// initial joint angles, control cycle, faults) as JSON.
+    Describe {
+        /// Scenario file
+        scenario: PathBuf,
+    },
+    /// Judge another plant's record of a scenario (e.g. physics/mujoco_plant.py's):
+    /// write the log, plots and summary as `run` does.
+    Report {
+        /// Scenario file the record is of
+        scenario: PathBuf,
+        /// The record: one JSON object per cycle
+        record: PathBuf,
+        /// Output folder (default: the scenario's `output`)
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// Run a scenario file: simulate, write the log, plots and summary.
     Run {
@@ -95,9 +103,6 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        Some(Command::Generate { robots, verbose }) => {
-            commands::generate::run(&workspace_root(), &robots, verbose)
-        }
         Some(Command::Eval { robot, state }) => {
             let v = snakecross::eval::eval(&robot, &state)?;
             println!("{}", serde_json::to_string_pretty(&v)?);
@@ -109,6 +114,16 @@ fn run(cli: Cli) -> Result<()> {
             scenario,
         }) => commands::bench::run(&workspace_root(), &robot, states, scenario.as_deref()),
         Some(Command::Serve { scenario }) => commands::serve::run(&workspace_root(), &scenario),
+        Some(Command::Describe { scenario }) => {
+            let sc = snakecross::sim::scenario::Scenario::from_file(&scenario, &workspace_root())?;
+            println!("{}", serde_json::to_string_pretty(&sc.describe())?);
+            Ok(())
+        }
+        Some(Command::Report {
+            scenario,
+            record,
+            out,
+        }) => commands::report::run(&workspace_root(), &scenario, &record, out),
         Some(Command::Faults) => commands::faults::run_table(&workspace_root()),
         Some(Command::Run { scenario, out }) => {
             commands::run::run(&workspace_root(), &scenario, out)

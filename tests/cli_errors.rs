@@ -80,7 +80,6 @@ fn wrong_files_are_named_with_the_field_and_the_fix() {
             &["bench", "robots/paper.toml", "--states", "0"],
             &["--states must be at least 1"],
         ),
-        (&["generate", "nosuch.toml"], &["nosuch.toml: cannot read"]),
         (
             &["eval", changed, "states/paper_straddle.json"],
             &[

@@ -20,7 +20,7 @@ fn checked_in_generated_code_is_what_the_generator_writes() {
     let stale = stale(&root());
     assert!(
         stale.is_empty(),
-        "generated code is out of date: {stale:?}\nregenerate with: cargo run --release -- generate"
+        "generated code is out of date: {stale:?}\nregenerate with: cargo run --release -p codegen"
     );
 }
 

@@ -11,7 +11,7 @@ use std::fmt;
 use std::path::Path;
 
 /// A robot geometry, validated.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Geometry {
     /// Identifier, also the name of the generated module (`[a-z][a-z0-9_]*`).
     pub name: String,
@@ -29,7 +29,21 @@ pub struct Geometry {
     pub max_connection_wheels: usize,
     /// `n_h`, wheels of the head adaptive motion.
     pub head_adaptive_wheels: usize,
+    /// Mass of each link with its housing and joint, head first \[kg\]
+    /// (default: 0.065 kg per 0.0905 m of length, the paper robot's link).
+    pub link_masses: Vec<f64>,
+    /// Mass of one wheel \[kg\]; a pair is two (default 0.012).
+    pub wheel_mass: f64,
+    /// Distance between the two wheels of a pair \[m\] (default 0.080).
+    pub wheel_track: f64,
 }
+
+/// The paper robot's link: 0.065 kg for 0.0905 m; other links scale with length.
+pub const LINK_MASS_PER_LENGTH: f64 = 0.065 / 0.0905;
+/// One wheel of the paper robot \[kg\].
+pub const DEFAULT_WHEEL_MASS: f64 = 0.012;
+/// The paper robot's track, wheel centre to wheel centre \[m\].
+pub const DEFAULT_WHEEL_TRACK: f64 = 0.080;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -43,6 +57,10 @@ struct RawGeometry {
     joint_speed_limit: f64,
     max_connection_wheels: i64,
     head_adaptive_wheels: i64,
+    link_mass: Option<f64>,
+    link_masses: Option<Vec<f64>>,
+    wheel_mass: Option<f64>,
+    wheel_track: Option<f64>,
 }
 
 impl Geometry {
@@ -94,9 +112,18 @@ impl Geometry {
                 ),
             ));
         }
+        let (key, masses) = link_masses(raw.link_mass, raw.link_masses, &links);
+        let link_masses = masses.map_err(|r| err(key, r))?;
+        let wheel_mass = raw.wheel_mass.unwrap_or(DEFAULT_WHEEL_MASS);
+        positive(wheel_mass).map_err(|r| err("wheel_mass", r))?;
+        let wheel_track = raw.wheel_track.unwrap_or(DEFAULT_WHEEL_TRACK);
+        positive(wheel_track).map_err(|r| err("wheel_track", r))?;
         Ok(Geometry {
             name: raw.name,
             wheels: n,
+            link_masses,
+            wheel_mass,
+            wheel_track,
             link_lengths: links,
             wheel_radius: raw.wheel_radius,
             joint_limit: raw.joint_limit,
@@ -172,6 +199,46 @@ fn link_lengths(
                 .find_map(|(i, &l)| positive(l).err().map(|r| format!("link {}: {r}", i + 1)));
             ("link_lengths", bad.map_or(Ok(ls), Err))
         }
+    }
+}
+
+/// The link masses from at most one of `link_mass` and `link_masses`, or
+/// the default that scales with length; or the key at fault and why.
+fn link_masses(
+    one: Option<f64>,
+    each: Option<Vec<f64>>,
+    lengths: &[f64],
+) -> (&'static str, Result<Vec<f64>, String>) {
+    let default = || lengths.iter().map(|l| l * LINK_MASS_PER_LENGTH).collect();
+    match (one, each) {
+        (Some(_), Some(_)) => (
+            "link_mass",
+            Err("give either `link_mass` or `link_masses`, not both".into()),
+        ),
+        (None, None) => ("link_masses", Ok(default())),
+        (Some(m), None) => ("link_mass", positive(m).map(|()| vec![m; lengths.len()])),
+        (None, Some(ms)) if ms.len() != lengths.len() => (
+            "link_masses",
+            Err(format!(
+                "expected {} values (one per link), found {}",
+                lengths.len(),
+                ms.len()
+            )),
+        ),
+        (None, Some(ms)) => {
+            let bad = ms
+                .iter()
+                .enumerate()
+                .find_map(|(i, &m)| positive(m).err().map(|r| format!("link {}: {r}", i + 1)));
+            ("link_masses", bad.map_or(Ok(ms), Err))
+        }
+    }
+}
+
+/// Total mass of the robot \[kg\].
+impl Geometry {
+    pub fn total_mass(&self) -> f64 {
+        self.link_masses.iter().sum::<f64>() + 2.0 * self.wheel_mass * self.wheels as f64
     }
 }
 

@@ -17,6 +17,7 @@ pub mod interface;
 pub mod model;
 pub mod quantities;
 pub mod runtime;
+pub mod statics;
 
 pub use bundle::{BundleOf, HeadBundleOf, StateOf};
 pub use config::{Config, Dims, all_configs};

@@ -1,5 +1,5 @@
 pub mod bench;
 pub mod faults;
-pub mod generate;
+pub mod report;
 pub mod run;
 pub mod serve;

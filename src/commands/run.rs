@@ -1,6 +1,7 @@
 //! `run SCENARIO`: simulate and report.
 
 use anyhow::Result;
+use snakecross::sim::log::Row;
 use snakecross::sim::run::{RunOptions, run as simulate};
 use snakecross::sim::scenario::Scenario;
 use std::path::{Path, PathBuf};
@@ -27,18 +28,23 @@ pub fn run(root: &Path, scenario: &Path, out: Option<PathBuf>) -> Result<()> {
             progress: true,
         },
     )?;
-    let summary = result.metrics.summary(&sc.setup.geometry);
     println!(
         "run {} after {} cycles ({:.1} s wall)",
         result.ended,
         result.rows.len(),
         started.elapsed().as_secs_f64()
     );
+    let summary = result.metrics.summary(&sc.setup.geometry);
+    write_summary_and_plots(&sc, &result.rows, &summary)
+}
+
+/// Print the summary, and write it and the plots into the scenario's output folder.
+pub fn write_summary_and_plots(sc: &Scenario, rows: &[Row], summary: &str) -> Result<()> {
     print!("{summary}");
     snakecross::sim::log::write_atomic(&sc.output.join("summary.txt"), summary.as_bytes())?;
-    let front =
-        kinematics::frames::FrontPlane::new(sc.setup.terrain.p_front, sc.setup.terrain.theta_front);
-    snakecross::sim::plot::all(&sc.output, &sc.setup.geometry, &front, &result.rows)
+    let t = &sc.setup.terrain;
+    let front = kinematics::frames::FrontPlane::new(t.p_front, t.theta_front);
+    snakecross::sim::plot::all(&sc.output, &sc.setup.geometry, &front, rows)
         .map_err(|e| anyhow::anyhow!("plotting: {e}"))?;
     println!("outputs in {}", sc.output.display());
     Ok(())

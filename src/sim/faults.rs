@@ -5,7 +5,7 @@
 use serde::Deserialize;
 
 /// The `[faults]` table; every field optional, absent means no fault.
-#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Default, Deserialize, serde::Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Faults {
     /// Standard deviation of the noise on the measured head position \[m\].

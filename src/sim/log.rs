@@ -40,6 +40,12 @@ pub struct PlantState {
     pub grounded: Vec<bool>,
     /// A joint reached its mechanical stop.
     pub joint_stop: bool,
+    /// Normal load on each wheel, left then right of each pair, wheel pair 1
+    /// first \[N\]; NaN where the plant does not know it.
+    pub loads: Vec<f64>,
+    /// Links whose housing touched the terrain during the cycle (index 0 is
+    /// link 1); empty where the plant does not model housings.
+    pub housing: Vec<bool>,
 }
 
 impl Row {
@@ -60,6 +66,8 @@ impl Row {
                 skid: 0.0,
                 grounded: Vec::new(),
                 joint_stop: false,
+                loads: vec![f64::NAN; 2 * joints.div_ceil(2)],
+                housing: Vec::new(),
             },
         }
     }
@@ -106,7 +114,7 @@ fn named(names: &[&str]) -> Vec<String> {
 
 /// The columns of a log of a robot with `joints` joints: the one table the
 /// header, the writer and the reader follow.
-fn columns(joints: usize) -> [Group; 7] {
+fn columns(joints: usize) -> [Group; 8] {
     [
         group(vec!["t_s".into()], |r, f| r.t.write(f), |r, c| r.t.read(c)),
         group(
@@ -141,31 +149,69 @@ fn columns(joints: usize) -> [Group; 7] {
                 "skid_m_s",
                 "grounded",
                 "joint_stop",
+                "housing",
             ]),
             |r, f| r.plant.write(f),
             |r, c| r.plant.read(c),
         ),
+        group(
+            (1..=joints.div_ceil(2))
+                .flat_map(|k| [format!("load_{k}l_n"), format!("load_{k}r_n")])
+                .collect(),
+            |r, f| r.plant.loads.iter().for_each(|x| write_known(*x, f)),
+            |r, c| r.plant.loads.iter_mut().try_for_each(|x| read_known(x, c)),
+        ),
     ]
 }
 
+/// A value the plant may not know: empty where it is NaN.
+fn write_known(x: f64, out: &mut Vec<String>) {
+    if x.is_nan() {
+        out.push(String::new());
+    } else {
+        x.write(out);
+    }
+}
+
+fn read_known(x: &mut f64, cells: &mut dyn Iterator<Item = &str>) -> Option<()> {
+    match cells.next()? {
+        "" => *x = f64::NAN,
+        text => *x = text.parse().ok()?,
+    }
+    Some(())
+}
+
+/// Flags as one cell: a letter, then `1` or `0` per flag (the letter keeps
+/// spreadsheets from reading it as a number).
+fn write_flags(letter: char, flags: &[bool], out: &mut Vec<String>) {
+    let digits = flags.iter().map(|&g| if g { '1' } else { '0' });
+    out.push(std::iter::once(letter).chain(digits).collect());
+}
+
+fn read_flags(letter: char, cells: &mut dyn Iterator<Item = &str>) -> Option<Vec<bool>> {
+    let digits = cells.next()?.strip_prefix(letter)?;
+    Some(digits.chars().map(|c| c == '1').collect())
+}
+
+/// The plant's scalar columns; grounded wheels (`w...`) and housings
+/// touching the terrain (`h...`) one flag cell each.
 impl Cells for PlantState {
-    /// Grounded wheels are one cell, `w` then `1` or `0` per wheel (the
-    /// leading letter keeps spreadsheets from reading it as a number).
     fn write(&self, out: &mut Vec<String>) {
         self.min_clearance.write(out);
         self.clearance_link.write(out);
         self.skid.write(out);
-        let wheels = self.grounded.iter().map(|&g| if g { '1' } else { '0' });
-        out.push(std::iter::once('w').chain(wheels).collect());
+        write_flags('w', &self.grounded, out);
         self.joint_stop.write(out);
+        write_flags('h', &self.housing, out);
     }
     fn read(&mut self, cells: &mut dyn Iterator<Item = &str>) -> Option<()> {
         self.min_clearance.read(cells)?;
         self.clearance_link.read(cells)?;
         self.skid.read(cells)?;
-        let wheels = cells.next()?.strip_prefix('w')?;
-        self.grounded = wheels.chars().map(|c| c == '1').collect();
-        self.joint_stop.read(cells)
+        self.grounded = read_flags('w', cells)?;
+        self.joint_stop.read(cells)?;
+        self.housing = read_flags('h', cells)?;
+        Some(())
     }
 }
 

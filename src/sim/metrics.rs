@@ -60,12 +60,31 @@ pub struct Metrics {
     /// cantilevered over a step face after the head adaptive motion).
     /// Per wheel (index 0 is wheel 1): cycles, first and last time.
     pub unsupported: Vec<(usize, f64, f64)>,
+    /// Statics: the smallest support margin (the centre of mass's distance
+    /// inside the support polygon of the loaded wheels; negative: outside,
+    /// the robot tips) and when; cycles with a negative margin.
+    pub min_support_margin: f64,
+    pub min_support_margin_t: f64,
+    pub tipping_cycles: usize,
+    /// The least normal load on a wheel pair the scheme rests \[N\], when,
+    /// and which pair (NaN where the plant does not report loads).
+    pub least_rested_load: f64,
+    pub least_rested_load_t: f64,
+    pub least_rested_load_wheel: usize,
+    /// Cycles with a link housing on the terrain, the first time, and the links.
+    pub housing_cycles: usize,
+    pub housing_first_t: f64,
+    pub housing_links: Vec<usize>,
 }
+
+/// A wheel pressing harder than this is loaded \[N\].
+pub const LOAD_THRESHOLD: f64 = 0.05;
 
 /// A wheel this far above the terrain does not bear load \[m\].
 const OFF_THE_GROUND: f64 = 0.002;
 
-fn body_of(g: &Geometry, row: &Row) -> Body<f64> {
+/// The robot's body at a row's logged plant pose.
+pub fn body_of(g: &Geometry, row: &Row) -> Body<f64> {
     let m = &row.measurement;
     let r1 = Matrix3::from_row_slice(&m.head_frame);
     from_head(g, Vector3::from(m.head_position), r1, &m.psi)
@@ -78,6 +97,11 @@ pub fn measure(g: &Geometry, front: &FrontPlane<f64>, rows: &[Row], settle_time:
         min_clearance: f64::INFINITY,
         all_finite: true,
         min_sigma: f64::INFINITY,
+        min_support_margin: f64::INFINITY,
+        min_support_margin_t: f64::NAN,
+        least_rested_load: f64::NAN,
+        least_rested_load_t: f64::NAN,
+        housing_first_t: f64::NAN,
         ..Metrics::default()
     };
     let mut tracking = Tracking::default();
@@ -99,6 +123,7 @@ pub fn measure(g: &Geometry, front: &FrontPlane<f64>, rows: &[Row], settle_time:
         m.clearance(g, front, &body, row.t);
         m.unsupported_wheels(g, front, &body, row);
         m.limits(row);
+        m.statics(g, front, &body, row);
         let s = &row.status;
         if s.phase == Phase::OnFront && m.reached_front_at.is_none() {
             m.reached_front_at = Some(row.t);
@@ -242,6 +267,54 @@ impl Metrics {
         }
     }
 
+    /// Support margin of the loaded wheels (those the plant loads, or, where
+    /// it does not report loads, the pairs it grounds), loads on the rested
+    /// wheels, housings on the terrain.
+    fn statics(&mut self, g: &Geometry, front: &FrontPlane<f64>, body: &Body<f64>, row: &Row) {
+        let p = &row.plant;
+        let known = p.loads.iter().all(|l| !l.is_nan());
+        let mut contacts = Vec::new();
+        for k in 1..=g.wheels {
+            let both = kinematics::statics::wheel_contacts(g, front, body, k);
+            for (side, c) in both.into_iter().enumerate() {
+                let loaded = if known {
+                    p.loads[2 * (k - 1) + side] > LOAD_THRESHOLD
+                } else {
+                    p.grounded.get(k - 1).copied().unwrap_or(false)
+                };
+                if loaded {
+                    contacts.push(c);
+                }
+            }
+        }
+        let com = kinematics::statics::centre_of_mass(g, body);
+        let margin = kinematics::statics::support_margin(&com, &contacts);
+        if margin < self.min_support_margin {
+            (self.min_support_margin, self.min_support_margin_t) = (margin, row.t);
+        }
+        self.tipping_cycles += (margin < 0.0) as usize;
+        if known {
+            for k in (1..=g.wheels).filter(|&k| row.status.rests_wheel(k)) {
+                let load = p.loads[2 * (k - 1)] + p.loads[2 * (k - 1) + 1];
+                if self.least_rested_load.is_nan() || load < self.least_rested_load {
+                    (self.least_rested_load, self.least_rested_load_t) = (load, row.t);
+                    self.least_rested_load_wheel = k;
+                }
+            }
+        }
+        if p.housing.iter().any(|&h| h) {
+            if self.housing_cycles == 0 {
+                self.housing_first_t = row.t;
+            }
+            self.housing_cycles += 1;
+            for (j, _) in p.housing.iter().enumerate().filter(|(_, h)| **h) {
+                if !self.housing_links.contains(&(j + 1)) {
+                    self.housing_links.push(j + 1);
+                }
+            }
+        }
+    }
+
     /// Limits, degradation, skid, joint extremes and the task's conditioning.
     fn limits(&mut self, row: &Row) {
         let s = &row.status;
@@ -274,6 +347,40 @@ impl Metrics {
             .fold((0.0, 0.0), |(d, a), i| {
                 (d.max(i.distance_error), a.max(i.angle_error))
             })
+    }
+
+    /// The statics lines of the summary.
+    fn statics_summary(&self) -> String {
+        let mut s = format!(
+            "smallest support margin: {:.1} mm at t = {:.1} s{}\n",
+            self.min_support_margin * 1e3,
+            self.min_support_margin_t,
+            if self.tipping_cycles > 0 {
+                format!(
+                    "; the centre of mass left the support of the loaded wheels in {} cycles (the robot tips)",
+                    self.tipping_cycles
+                )
+            } else {
+                String::new()
+            }
+        );
+        if self.least_rested_load.is_nan() {
+            s += "least load on a wheel pair the scheme rests: not reported by this plant\n";
+        } else {
+            s += &format!(
+                "least load on a wheel pair the scheme rests: {:.2} N (wheel {} at t = {:.1} s)\n",
+                self.least_rested_load, self.least_rested_load_wheel, self.least_rested_load_t
+            );
+        }
+        if self.housing_cycles > 0 {
+            let mut links = self.housing_links.clone();
+            links.sort();
+            s += &format!(
+                "link housings on the terrain: {} cycles from t = {:.1} s (links {:?})\n",
+                self.housing_cycles, self.housing_first_t, links
+            );
+        }
+        s
     }
 
     /// A short human-readable summary.
@@ -332,6 +439,7 @@ impl Metrics {
                 off.join(", ")
             );
         }
+        s += &self.statics_summary();
         s += &format!(
             "largest joint angle {:.3} rad (limit {:.3}); largest joint rate {:.3} rad/s (limit {:.3})\n",
             self.max_joint_angle, g.joint_limit, self.max_joint_rate, g.joint_speed_limit

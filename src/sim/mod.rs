@@ -6,5 +6,6 @@ pub mod metrics;
 pub mod plant;
 pub mod plot;
 pub mod pose;
+pub mod record;
 pub mod run;
 pub mod scenario;

@@ -118,6 +118,8 @@ impl Runner<'_> {
                 skid: report.skid,
                 grounded: report.grounded,
                 joint_stop: report.joint_stop,
+                loads: vec![f64::NAN; 2 * N],
+                housing: Vec::new(),
             },
         }
     }

@@ -38,7 +38,7 @@ struct InitialFile {
 }
 
 /// The robot at the start: straight on the rear plane, or as given.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Initial {
     /// Head `[x, y]` on the rear plane \[m\].
     pub head: [f64; 2],
@@ -49,7 +49,7 @@ pub struct Initial {
 }
 
 /// The kinematic plant's settings (`[simulation]`).
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, serde::Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Simulation {
     /// Plant integration steps per control cycle (the command held).
@@ -80,6 +80,25 @@ pub struct Scenario {
 }
 
 impl Scenario {
+    /// Everything another plant needs to run this scenario, resolved (the
+    /// robot's geometry and masses, the true terrain, the initial joint
+    /// angles, the control cycle, the faults), as JSON.
+    pub fn describe(&self) -> serde_json::Value {
+        serde_json::json!({
+            "name": self.name,
+            "file": self.setup.file,
+            "robot_file": self.setup.robot_file,
+            "geometry": self.setup.geometry,
+            "terrain": self.setup.terrain,
+            "initial": self.initial,
+            "dt": self.setup.params.dt,
+            "duration": self.duration,
+            "output": self.output,
+            "simulation": self.simulation,
+            "faults": self.faults,
+        })
+    }
+
     /// The terrain as the controller is told it: the true one plus the
     /// `[faults]` estimate error, if any.
     pub fn terrain_estimate(&self) -> Terrain {

@@ -1,0 +1,81 @@
+//! `cargo run --release -p codegen`: regenerate the kinematics of every robot
+//! file in `robots/` into `generated/src`. This binary does not link the
+//! generated code, so it runs even when that code is stale or does not build.
+//!
+//! Arguments: robot files to check first (they must be in `robots/`), and
+//! `-v` for operation counts per function.
+
+use codegen::{Mode, RobotModule};
+use std::path::Path;
+use std::process::ExitCode;
+use std::time::Instant;
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let verbose = args.iter().any(|a| a == "-v" || a == "--verbose");
+    let files: Vec<&String> = args.iter().filter(|a| !a.starts_with('-')).collect();
+    match generate(Path::new("."), &files, verbose) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn generate(root: &Path, files: &[&String], verbose: bool) -> Result<(), String> {
+    let robots = codegen::robot_files(root).map_err(|e| format!("{}: {e}", codegen::ROBOTS_DIR))?;
+    for file in files {
+        kinematics::Geometry::from_file(root.join(file)).map_err(|e| e.to_string())?;
+        if !robots
+            .iter()
+            .any(|r| Path::new(r) == Path::new(file.as_str()))
+        {
+            return Err(format!(
+                "{file}: robot files live in {}/ (every robot file there is generated); move it there",
+                codegen::ROBOTS_DIR
+            ));
+        }
+    }
+    let start = Instant::now();
+    let update = codegen::update_tree(root, Mode::Write).map_err(|e| e.to_string())?;
+    let elapsed = start.elapsed().as_secs_f64();
+    for module in &update.modules {
+        let total = module.total_counts();
+        println!(
+            "{}: {} functions, {} lines; operations: {} traced, {} after simplification, {} live",
+            module.name,
+            module.functions.len(),
+            module.code.lines().count(),
+            total.traced,
+            total.simplified,
+            total.live
+        );
+        if verbose {
+            print_functions(module);
+        }
+    }
+    println!(
+        "{} robot(s) generated in {elapsed:.2} s; {} file(s) changed in {}",
+        robots.len(),
+        update.changed.len(),
+        codegen::GENERATED_DIR
+    );
+    for path in &update.changed {
+        println!("  {}", path.display());
+    }
+    Ok(())
+}
+
+fn print_functions(module: &RobotModule) {
+    println!(
+        "  {:<22} {:>8} {:>10} {:>8} {:>6} {:>6}",
+        "function", "traced", "simplified", "live", "lets", "lines"
+    );
+    for f in &module.functions {
+        println!(
+            "  {:<22} {:>8} {:>10} {:>8} {:>6} {:>6}",
+            f.name, f.counts.traced, f.counts.simplified, f.counts.live, f.counts.lets, f.lines
+        );
+    }
+}

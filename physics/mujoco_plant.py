@@ -1,0 +1,429 @@
+#!/usr/bin/env python3
+"""A physics plant for snakecross: the robot of a scenario in MuJoCo.
+
+The robot has rigid links with mass, passive wheels with friction and
+position servos; the terrain is solid. The controller is the project's own,
+driven over its line protocol (`snakecross serve SCENARIO`), exactly as a
+real robot or another simulator would drive it. Every cycle is recorded as
+one JSON line; `snakecross report` turns the record into the same log,
+summary and plots as the kinematic simulation.
+
+    python3 physics/mujoco_plant.py scenarios/condition1.toml --out out/physics/condition1
+
+The robot's geometry and masses, the terrain, the initial pose, the control
+cycle and the faults come from the scenario (resolved by `snakecross
+describe`). The figures a physics model needs beyond them are options
+(`--set NAME=VALUE`), with the reference robot's figures as defaults
+(`PhysicalDefaults`; docs/physics.md gives their sources and meaning).
+"""
+
+import argparse
+import dataclasses
+import json
+import math
+import os
+import subprocess
+import sys
+import time
+
+import mujoco
+import numpy as np
+
+
+@dataclasses.dataclass
+class PhysicalDefaults:
+    """What a physics model needs beyond the robot file, for the reference robot."""
+
+    link_width: float = 0.05  # box of a link's mass [m] (its length is the link's)
+    link_height: float = 0.044
+    housing_radius: float = 0.022  # collision capsule along each link's centre line [m]
+    servo_stiffness: float = 400.0  # [N m/rad]
+    servo_damping: float = 3.0  # [N m s/rad], on the rate error
+    servo_armature: float = 0.002  # rotor inertia [kg m^2]
+    servo_torque: float = 10.0  # largest servo torque [N m]
+    servo_rate: float = 6.0  # largest rate the servo follows [rad/s]
+    joint_stop_margin: float = 0.05  # mechanical stop beyond psi_lim [rad]
+    wheel_friction: float = 1.0  # Coulomb, wheel on terrain
+    wheel_drag: float = 2e-5  # bearing drag [N m s/rad]
+    housing_friction: float = 0.5
+    gravity: float = 9.81  # [m/s^2]
+    timestep: float = 0.001  # physics step [s]
+    settle_time: float = 1.0  # the robot settles on its wheels, servos holding, before t = 0 [s]
+    block_length: float = 5.0  # the step's top, beyond the edge [m]
+    load_threshold: float = 0.05  # a wheel pressing harder than this is loaded [N]
+
+
+def describe(snakecross, scenario):
+    out = subprocess.run(
+        [snakecross, "describe", scenario], check=True, capture_output=True, text=True
+    )
+    return json.loads(out.stdout)
+
+
+def rot_front(theta):
+    """R_f = Rz(yaw) Ry(pitch) Rx(roll) of (1)."""
+    roll, pitch, yaw = theta
+    cr, sr, cp, sp, cy, sy = (
+        math.cos(roll),
+        math.sin(roll),
+        math.cos(pitch),
+        math.sin(pitch),
+        math.cos(yaw),
+        math.sin(yaw),
+    )
+    rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+    ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
+    rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+    return rz @ ry @ rx
+
+
+def quat_of(r):
+    q = np.zeros(4)
+    mujoco.mju_mat2Quat(q, np.asarray(r, dtype=float).reshape(9))
+    return q
+
+
+def fmt(v):
+    return " ".join(repr(float(x)) for x in v)
+
+
+def terrain_xml(terrain, phys):
+    """The rear ground up to the vertical plane through the edge, and the
+    step as a solid block: below the front plane and beyond its edge."""
+    p = np.array(terrain["p_front"], dtype=float)
+    rf = rot_front(terrain["theta_front"])
+    length, depth = phys.block_length, 2.0
+    # block: x_f in [0, length], y_f in [-length/2, length/2], below the front plane
+    centre = p + rf @ np.array([length / 2, 0.0, -depth / 2])
+    block = (
+        f'<geom name="step" type="box" size="{length / 2} {length / 2} {depth / 2}" '
+        f'pos="{fmt(centre)}" quat="{fmt(quat_of(rf))}" class="terrain"/>'
+    )
+    # rear ground: top at z = 0, its front face the vertical plane through the edge
+    edge = rf @ np.array([0.0, 1.0, 0.0])
+    ahead = np.array([edge[1], -edge[0], 0.0])  # horizontal, across the edge
+    if np.dot(ahead, rf @ np.array([1.0, 0.0, 0.0])) < 0:
+        ahead = -ahead
+    ahead /= np.linalg.norm(ahead)
+    yaw = math.atan2(ahead[1], ahead[0])
+    g_centre = np.array([p[0], p[1], 0.0]) - ahead * length / 2 + np.array([0, 0, -depth / 2])
+    rz = rot_front([0.0, 0.0, yaw])
+    ground = (
+        f'<geom name="ground" type="box" size="{length / 2} {length} {depth / 2}" '
+        f'pos="{fmt(g_centre)}" quat="{fmt(quat_of(rz))}" class="terrain"/>'
+    )
+    return ground + "\n" + block
+
+
+def link_xml(g, phys, j, inner):
+    """Link j (1-based) at its front end, x toward the tail, its joint to
+    link j+1 at its rear end, and the wheel pair at the rear end of even links."""
+    n = g["wheels"]
+    length = g["link_lengths"][j - 1]
+    mass = g["link_masses"][j - 1]
+    w, h = phys.link_width, phys.link_height
+    ixx = mass * (w * w + h * h) / 12
+    iyy = mass * (length * length + h * h) / 12
+    izz = mass * (length * length + w * w) / 12
+    # the head and the tail are the robot's ends: the end links' capsules stop there
+    r = phys.housing_radius
+    start = r if j == 1 else 0.0
+    end = length - r if j == 2 * n else length
+    xml = [
+        f'<inertial pos="{length / 2} 0 0" mass="{mass}" diaginertia="{ixx} {iyy} {izz}"/>',
+        f'<geom name="housing{j}" type="capsule" fromto="{start} 0 0 {end} 0 0" '
+        f'size="{r}" class="housing"/>',
+    ]
+    if j % 2 == 0:
+        k = j // 2
+        half = g["wheel_track"] / 2
+        for side, y in (("l", -half), ("r", half)):
+            xml.append(
+                f'<body name="wheel{k}{side}" pos="{length} {y} 0">'
+                f'<joint name="spin{k}{side}" type="hinge" axis="0 1 0" damping="{phys.wheel_drag}"/>'
+                f'<geom name="wheel{k}{side}" type="sphere" size="{g["wheel_radius"]}" '
+                f'mass="{g["wheel_mass"]}" class="wheel"/></body>'
+            )
+    if j < 2 * n:
+        axis = "0 0 1" if j % 2 == 1 else "0 1 0"
+        stop = g["joint_limit"] + phys.joint_stop_margin
+        xml.append(
+            f'<body name="link{j + 1}" pos="{length} 0 0">'
+            f'<joint name="psi{j}" type="hinge" axis="{axis}" range="{-stop} {stop}" '
+            f'armature="{phys.servo_armature}"/>'
+            + inner
+            + "</body>"
+        )
+    return "\n".join(xml)
+
+
+def robot_xml(g, initial, phys):
+    inner = ""
+    for j in range(2 * g["wheels"], 1, -1):
+        inner = link_xml(g, phys, j, inner)
+    head = np.array([initial["head"][0], initial["head"][1], g["wheel_radius"]])
+    r1 = rot_front([0.0, 0.0, initial["heading"]])
+    return (
+        f'<body name="link1" pos="{fmt(head)}" quat="{fmt(quat_of(r1))}"><freejoint name="root"/>'
+        + link_xml(g, phys, 1, inner)
+        + "</body>"
+    )
+
+
+def actuators_xml(g, phys):
+    """Servos: torque = kp (q_target - q) + kd (rate - q_dot), clamped; ctrl
+    carries kp q_target + kd rate (a general actuator with that bias)."""
+    kp, kd, tau = phys.servo_stiffness, phys.servo_damping, phys.servo_torque
+    return "\n".join(
+        f'<general name="servo{j}" joint="psi{j}" gainprm="1" biasprm="0 {-kp} {-kd}" '
+        f'biastype="affine" forcerange="{-tau} {tau}"/>'
+        for j in range(1, 2 * g["wheels"])
+    )
+
+
+def build_mjcf(desc, phys):
+    g = desc["geometry"]
+    return f"""<mujoco model="snakecross {desc['name']}">
+  <compiler angle="radian" autolimits="true"/>
+  <option timestep="{phys.timestep}" gravity="0 0 {-phys.gravity}" integrator="implicitfast" cone="elliptic"/>
+  <default>
+    <default class="terrain"><geom contype="0" conaffinity="1" condim="3" friction="1 0 0"/></default>
+    <default class="wheel"><geom contype="1" conaffinity="0" condim="3" friction="{phys.wheel_friction} 0 0"/></default>
+    <default class="housing"><geom contype="1" conaffinity="0" condim="3" mass="0" friction="{phys.housing_friction} 0 0" rgba="0.6 0.6 0.7 1"/></default>
+  </default>
+  <worldbody>
+    <light pos="0 0 3" dir="0 0 -1"/>
+    {terrain_xml(desc['terrain'], phys)}
+    {robot_xml(g, desc['initial'], phys)}
+  </worldbody>
+  <actuator>
+    {actuators_xml(g, phys)}
+  </actuator>
+</mujoco>"""
+
+
+class Plant:
+    """The MuJoCo model of one scenario and what it measures."""
+
+    def __init__(self, desc, phys):
+        self.desc, self.phys = desc, phys
+        self.g = desc["geometry"]
+        self.model = mujoco.MjModel.from_xml_string(build_mjcf(desc, phys))
+        self.data = mujoco.MjData(self.model)
+        n, nj = self.g["wheels"], 2 * self.g["wheels"] - 1
+        m = self.model
+        self.joint_q = [m.jnt_qposadr[m.joint(f"psi{j}").id] for j in range(1, nj + 1)]
+        self.joint_v = [m.jnt_dofadr[m.joint(f"psi{j}").id] for j in range(1, nj + 1)]
+        self.head = m.body("link1").id
+        # wheel geoms: index 2(k-1) + side, k = 1..n, side 0 = left
+        self.wheel_geoms = {
+            m.geom(f"wheel{k}{s}").id: 2 * (k - 1) + i
+            for k in range(1, n + 1)
+            for i, s in enumerate("lr")
+        }
+        self.wheel_bodies = [
+            m.body(f"wheel{k}{s}").id for k in range(1, n + 1) for s in "lr"
+        ]
+        self.housings = {m.geom(f"housing{j}").id: j for j in range(1, 2 * n + 1)}
+        self.terrain = {m.geom("ground").id, m.geom("step").id}
+        self.target = np.array(desc["initial"]["psi"], dtype=float)
+        self.rate = np.zeros(nj)
+        for j, q in enumerate(self.target):
+            self.data.qpos[self.joint_q[j]] = q
+        mujoco.mj_forward(self.model, self.data)
+        self.force = np.zeros(6)
+
+    def measurement(self):
+        d = self.data
+        frame = d.xmat[self.head].reshape(3, 3)
+        return {
+            "head_position": d.xpos[self.head].tolist(),
+            "head_frame": frame.reshape(9).tolist(),
+            "psi": [float(d.qpos[a]) for a in self.joint_q],
+        }
+
+    def contacts(self, loads, housing):
+        """Add each wheel's normal force to `loads`; mark housings touching the terrain."""
+        d, m = self.data, self.model
+        for i in range(d.ncon):
+            c = d.contact[i]
+            pair = (c.geom1, c.geom2)
+            other = pair[1] if pair[0] in self.terrain else pair[0]
+            if pair[0] not in self.terrain and pair[1] not in self.terrain:
+                continue
+            mujoco.mj_contactForce(m, d, i, self.force)
+            if other in self.wheel_geoms:
+                loads[self.wheel_geoms[other]] += self.force[0]
+            elif other in self.housings:
+                housing.add(self.housings[other])
+
+    def lateral_speed(self, wheel):
+        """Speed of a wheel's centre along its axle [m/s]."""
+        d = self.data
+        body = self.wheel_bodies[wheel]
+        vel = np.zeros(6)
+        mujoco.mj_objectVelocity(self.model, d, mujoco.mjtObj.mjOBJ_BODY, body, vel, 0)
+        axle = d.xmat[body].reshape(3, 3)[:, 1]
+        return abs(float(np.dot(vel[3:], axle)))
+
+    def advance(self, rates, duration):
+        """Hold the commanded rates for `duration`: the servo targets ramp at
+        them (at most `servo_rate`, clamped at psi_lim). The plant's state over it."""
+        phys, g = self.phys, self.g
+        steps = max(1, round(duration / phys.timestep))
+        self.rate = np.clip(np.asarray(rates, dtype=float), -phys.servo_rate, phys.servo_rate)
+        lim = g["joint_limit"]
+        kp, kd = phys.servo_stiffness, phys.servo_damping
+        nw = 2 * g["wheels"]
+        loads, samples, housing, skid = np.zeros(nw), 0, set(), 0.0
+        stop = lim + phys.joint_stop_margin - 1e-3
+        joint_stop = False
+        for s in range(steps):
+            self.target = np.clip(self.target + self.rate * phys.timestep, -lim, lim)
+            moving = np.where(np.abs(self.target) < lim, self.rate, 0.0)
+            self.data.ctrl[:] = kp * self.target + kd * moving
+            mujoco.mj_step(self.model, self.data)
+            if s % 5 == 4 or s == steps - 1:
+                step_loads = np.zeros(nw)
+                self.contacts(step_loads, housing)
+                loads += step_loads
+                samples += 1
+                for w in range(nw):
+                    if step_loads[w] > phys.load_threshold:
+                        skid = max(skid, self.lateral_speed(w))
+                joint_stop |= any(abs(self.data.qpos[a]) >= stop for a in self.joint_q)
+        loads /= max(samples, 1)
+        return {
+            "loads": loads.tolist(),
+            "grounded": [
+                bool(loads[2 * k] + loads[2 * k + 1] > phys.load_threshold)
+                for k in range(g["wheels"])
+            ],
+            "skid": skid,
+            "joint_stop": bool(joint_stop),
+            "housing_contacts": sorted(housing),
+        }
+
+
+class Controller:
+    """`snakecross serve SCENARIO` as a child process, one line each way."""
+
+    def __init__(self, snakecross, scenario):
+        self.proc = subprocess.Popen(
+            [snakecross, "serve", scenario],
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.DEVNULL,
+            text=True,
+            bufsize=1,
+        )
+
+    def step(self, t, m):
+        e1 = [m["head_frame"][0], m["head_frame"][3], m["head_frame"][6]]
+        line = json.dumps(
+            {"t": t, "head_position": m["head_position"], "head_axis": e1, "psi": m["psi"]}
+        )
+        self.proc.stdin.write(line + "\n")
+        self.proc.stdin.flush()
+        return json.loads(self.proc.stdout.readline())
+
+    def close(self):
+        self.proc.stdin.close()
+        self.proc.wait()
+
+
+class Sensors:
+    """What the controller sees: the scenario's measurement noise on the truth."""
+
+    def __init__(self, faults):
+        self.f = faults
+        self.rng = np.random.default_rng(faults.get("seed", 0))
+
+    def seen(self, m):
+        f, rng = self.f, self.rng
+        out = dict(m)
+        out["head_position"] = (
+            np.array(m["head_position"]) + f["head_position_noise"] * rng.standard_normal(3)
+        ).tolist()
+        frame = np.array(m["head_frame"]).reshape(3, 3)
+        e1 = frame[:, 0] + f["head_angle_noise"] * rng.standard_normal(3)
+        e1 /= np.linalg.norm(e1)
+        frame = frame.copy()
+        frame[:, 0] = e1
+        out["head_frame"] = frame.reshape(9).tolist()
+        out["psi"] = (np.array(m["psi"]) + f["joint_noise"] * rng.standard_normal(len(m["psi"]))).tolist()
+        return out
+
+
+def run(args):
+    phys = PhysicalDefaults()
+    for item in args.set:
+        name, value = item.split("=", 1)
+        if not hasattr(phys, name):
+            sys.exit(f"--set {item}: no physical figure `{name}` (see PhysicalDefaults)")
+        setattr(phys, name, float(value))
+    desc = describe(args.snakecross, args.scenario)
+    duration = args.duration if args.duration is not None else desc["duration"]
+    out = args.out or os.path.join("out", "physics", desc["name"])
+    os.makedirs(out, exist_ok=True)
+    plant = Plant(desc, phys)
+    if args.mjcf:
+        with open(os.path.join(out, "model.xml"), "w") as f:
+            f.write(build_mjcf(desc, phys))
+    plant.advance(np.zeros(len(plant.joint_q)), phys.settle_time)
+    controller = Controller(args.snakecross, args.scenario)
+    sensors = Sensors(desc["faults"])
+    dt = desc["dt"]
+    cycles = round(duration / dt)
+    started = time.time()
+    record_path = os.path.join(out, "physics.jsonl")
+    ended = "complete"
+    with open(record_path + ".partial", "w") as record:
+        for cycle in range(cycles):
+            t = round(cycle * dt, 9)
+            truth = plant.measurement()
+            reply = controller.step(t, sensors.seen(truth))
+            if "error" in reply:
+                rates = [0.0] * len(plant.joint_q)
+                status = None
+            else:
+                rates, status = reply["psi_dot"], reply["status"]
+            state = plant.advance(rates, dt)
+            row = {"t": t, "measurement": truth, "command": rates, "status": status, "plant": state}
+            if status is None:
+                row["error"] = reply["error"]
+            record.write(json.dumps(row) + "\n")
+            if args.progress and cycle % 100 == 0:
+                phase = status["phase"] if status else reply["error"]["code"]
+                print(f"  t = {t:6.1f} / {duration:.0f} s  {phase}", file=sys.stderr)
+        record.write(json.dumps({"end": ended}) + "\n")
+    os.replace(record_path + ".partial", record_path)
+    controller.close()
+    print(
+        f"{cycles} cycles in {time.time() - started:.1f} s wall; record in {record_path}",
+        file=sys.stderr,
+    )
+    return out, record_path
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("scenario")
+    ap.add_argument("--out", help="output folder (default out/physics/NAME)")
+    ap.add_argument("--duration", type=float, help="simulated time [s] (default: the scenario's)")
+    ap.add_argument("--snakecross", default="target/release/snakecross")
+    ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                    help="change a physical figure from its default (see PhysicalDefaults)")
+    ap.add_argument("--mjcf", action="store_true", help="also write the model as model.xml")
+    ap.add_argument("--progress", action="store_true")
+    ap.add_argument("--no-report", action="store_true", help="only write the record")
+    args = ap.parse_args()
+    out, record = run(args)
+    if not args.no_report:
+        subprocess.run(
+            [args.snakecross, "report", args.scenario, record, "--out", out], check=True
+        )
+
+
+if __name__ == "__main__":
+    main()

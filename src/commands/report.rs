@@ -1,0 +1,45 @@
+//! `report SCENARIO RECORD`: another plant's record of a scenario (a physics
+//! run) judged like a kinematic run: the log, the summary and the plots.
+
+use super::run::write_summary_and_plots;
+use anyhow::Result;
+use kinematics::frames::FrontPlane;
+use snakecross::sim::log::LogWriter;
+use snakecross::sim::metrics::measure;
+use snakecross::sim::scenario::Scenario;
+use std::path::{Path, PathBuf};
+
+pub fn run(root: &Path, scenario: &Path, record: &Path, out: Option<PathBuf>) -> Result<()> {
+    let mut sc = Scenario::from_file(scenario, root)?;
+    if let Some(o) = out {
+        sc.output = o;
+    }
+    let rec = snakecross::sim::record::read(&sc, record)?;
+    std::fs::create_dir_all(&sc.output)?;
+    let mut log = LogWriter::create(&sc.output.join("log.csv"), sc.setup.geometry.joints())?;
+    for row in &rec.rows {
+        log.write(row)?;
+    }
+    log.finish(&rec.ended)?;
+    let t = &sc.setup.terrain;
+    let front = FrontPlane::new(t.p_front, t.theta_front);
+    let p = &sc.setup.params;
+    let settle = p.interpolation_time + 3.0 / p.k_c.iter().fold(f64::INFINITY, |a, &k| a.min(k));
+    let metrics = measure(&sc.setup.geometry, &front, &rec.rows, settle);
+    println!(
+        "record of {} ({}): {} cycles, {}",
+        sc.name,
+        record.display(),
+        rec.rows.len(),
+        rec.ended
+    );
+    let mut summary = metrics.summary(&sc.setup.geometry);
+    if !rec.refused.is_empty() {
+        let (t, why) = &rec.refused[0];
+        summary += &format!(
+            "measurements refused by the controller (joints held): {} cycles, first at t = {t:.1} s: {why}\n",
+            rec.refused.len()
+        );
+    }
+    write_summary_and_plots(&sc, &rec.rows, &summary)
+}
