@@ -333,11 +333,15 @@ fn worst(v: &[f64]) -> f64 {
 /// Issue 5's bar: under its noise, eight noise sequences each, both paper
 /// conditions cross with finite commands and nothing goes more than 1 mm
 /// into the terrain, with every counter-measure on (observer 0.005, pitch-hold
-/// deadband, 5 s warm-up, head height feedback 0.1). Measured: worst -0.80 mm
-/// (condition 1) and -0.82 mm (condition 2); over 16 sequences -0.80 / -0.92
-/// (README "Bad input and faults"). The head height feedback is what holds
-/// the cantilevered head up: without it the worst sequence is -2.32 / -3.19 mm,
-/// and the test asks for at least 0.5 mm of that gain.
+/// deadband, 5 s warm-up, head height feedback 0.1). Measured: worst -0.91 mm
+/// (condition 1) and -0.93 mm (condition 2) over 16 sequences (README "Bad
+/// input and faults"). The head height feedback holds the cantilevered head
+/// up: without it condition 1's worst of these eight sequences is -1.29 mm,
+/// beyond the bar. Since no wheel is lifted while wheel 1 is still before the
+/// edge, the front hangs from wheel 3 instead of wheel 4 and the chain's error
+/// at the head is smaller, so the feedback gains less than it did (0.38 mm
+/// in condition 1, against 1.5 mm when the front hung from wheel 4); the test
+/// asks for at least 0.2 mm.
 #[test]
 fn under_measurement_noise_both_conditions_cross_without_penetration() {
     for name in ["condition1", "condition2"] {
@@ -345,7 +349,7 @@ fn under_measurement_noise_both_conditions_cross_without_penetration() {
         let without = noisy_clearances(name, 8, 0.0);
         assert!(worst(&with) > -0.001, "{name}: {with:?}");
         assert!(
-            worst(&with) > worst(&without) + 0.0005,
+            worst(&with) > worst(&without) + 0.0002,
             "{name}: with {with:?}, without {without:?}"
         );
     }

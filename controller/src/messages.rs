@@ -148,6 +148,9 @@ record! {
         /// The controller holds the joints while its observer averages the
         /// first measurements (`Params::observer_warm_up`).
         pub warming_up: bool => ["warming_up"],
+        /// The front-end wheel `i_fe` is still before the edge: the scheme
+        /// holds it at the front plane's height but nothing carries it.
+        pub cantilevered: bool => ["cantilevered"],
     }
 }
 
@@ -174,19 +177,23 @@ impl Status {
             degraded: false,
             head_bias: 0.0,
             warming_up: false,
+            cantilevered: false,
         }
     }
 
     /// Does the control scheme rest wheel `k` (1-based) on the ground in
     /// this cycle? Every wheel in the flat-plane phases; wheels `n_h..n` in
     /// the head adaptive motion; while straddling the front-plane part's
-    /// wheels `1..=i_fe` and the rear-plane part's `i_re..` (the connection
+    /// wheels `1..=i_fe` (but the front-end wheel while it is cantilevered
+    /// before the edge) and the rear-plane part's `i_re..` (the connection
     /// part's inner wheels are lifted).
     pub fn rests_wheel(&self, k: usize) -> bool {
         match self.phase {
             Phase::Approach | Phase::OnFront => true,
             Phase::HeadAdaptive => k >= self.i_re,
-            Phase::Straddle => k <= self.i_fe || k >= self.i_re,
+            Phase::Straddle => {
+                (k < self.i_fe || (k == self.i_fe && !self.cantilevered)) || k >= self.i_re
+            }
         }
     }
 

@@ -28,6 +28,13 @@ pub(crate) struct Straddling {
     lift_since: f64,
 }
 
+/// Is the front-end wheel `i_fe` still before the edge (`x_f < 0` in the
+/// front plane's axes), held at the front plane's height by the chain but
+/// carried by nothing?
+fn cantilevered<const N: usize, const MC: usize>(b: &kinematics::Bundle<N, MC>) -> bool {
+    b.w_f[0] < 0.0
+}
+
 /// What one test of the propagation rules (12)-(18) did.
 enum Propagation {
     /// No rule applies: the connection part stays as it is this cycle.
@@ -155,7 +162,13 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         let (p, t) = (&self.model.params, self.m.t);
         let n_c = st.i_re - st.i_fe + 1;
         let c_psi_1 = self.m.psi[2 * st.i_fe - 1];
-        if !st.front_transition && st.i_re <= N && n_c < p.n_c_max {
+        // While the front-end wheel is still before the edge nothing carries
+        // it, and the front hangs from the connection part's rear-end wheel:
+        // no more wheels are lifted until it is over the front plane (with
+        // n_c = 3 the landing clears the edge's corner; n_c = 4 would hang
+        // the front six links and both lifted wheels from wheel i_re).
+        let hanging = cantilevered(&self.ws.bundle) && n_c >= 3;
+        if !st.front_transition && st.i_re <= N && n_c < p.n_c_max && !hanging {
             // rear-end transition (12)-(13)
             st.i_re += 1;
             st.lift_since = t;
@@ -230,6 +243,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         };
         status.sigma_min = pinv.sigma_min;
         status.damping = pinv.damping;
+        status.cantilevered = cantilevered(b);
         status.head_bias = self
             .feedback
             .offset(st.i_fe, p.head_feedback)

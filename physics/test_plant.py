@@ -1,0 +1,110 @@
+"""Physical invariants of the MuJoCo plant, checked against figures derived
+by hand from the robot file (not from the plant's own code paths).
+
+    python3 -m unittest physics/test_plant.py
+"""
+
+import os
+import sys
+import unittest
+
+import mujoco
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(__file__))
+import mujoco_plant as mp  # noqa: E402
+
+SNAKECROSS = os.environ.get("SNAKECROSS", "target/release/snakecross")
+
+
+class AtRest(unittest.TestCase):
+    """The paper's robot lying straight on the rear plane, servos holding."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.desc = mp.describe(SNAKECROSS, "scenarios/condition2.toml")
+        # well away from the step: nothing but the ground under it
+        cls.desc["initial"]["head"] = [-1.0, 0.0]
+        cls.phys = mp.PhysicalDefaults()
+        cls.plant = mp.Plant(cls.desc, cls.phys)
+        cls.state = cls.plant.advance(np.zeros(len(cls.plant.joint_q)), 1.0)
+
+    def test_the_wheels_carry_the_whole_weight(self):
+        g = self.desc["geometry"]
+        mass = sum(g["link_masses"]) + 2 * g["wheels"] * g["wheel_mass"]
+        self.assertAlmostEqual(mass, 1.386, places=9)  # PHYSICAL figures: 18 x 0.065 + 18 x 0.012
+        self.assertAlmostEqual(sum(self.state["loads"]) / (mass * 9.81), 1.0, delta=0.002)
+        self.assertTrue(all(self.state["grounded"]))
+        self.assertEqual(self.state["housing_contacts"], [])
+
+    def test_axles_ride_one_wheel_radius_above_the_ground(self):
+        m = self.plant.measurement()
+        self.assertAlmostEqual(m["head_position"][2], self.desc["geometry"]["wheel_radius"], delta=0.001)
+
+    def test_centre_of_mass_is_where_the_masses_put_it(self):
+        # straight, heading +x from the head at x = -1: link j's mass at its
+        # midpoint, each wheel pair at the rear end of its even link
+        g = self.desc["geometry"]
+        ends = -1.0 - np.concatenate([[0.0], np.cumsum(g["link_lengths"])])
+        moment = sum(m * (ends[j] + ends[j + 1]) / 2 for j, m in enumerate(g["link_masses"]))
+        moment += sum(2 * g["wheel_mass"] * ends[2 * k] for k in range(1, g["wheels"] + 1))
+        mass = sum(g["link_masses"]) + 2 * g["wheels"] * g["wheel_mass"]
+        com = self.plant.data.subtree_com[self.plant.head]
+        self.assertAlmostEqual(com[0], moment / mass, delta=0.002)
+        self.assertAlmostEqual(com[1], 0.0, delta=0.001)
+
+
+class Cantilever(unittest.TestCase):
+    """Lifting the front of a straight robot by its pitch joints moves the
+    load onto the wheels behind: the first loaded pair carries what hangs."""
+
+    def test_a_raised_front_hangs_from_the_first_grounded_wheel(self):
+        desc = mp.describe(SNAKECROSS, "scenarios/condition2.toml")
+        desc["initial"]["head"] = [-1.0, 0.0]
+        plant = mp.Plant(desc, mp.PhysicalDefaults())
+        plant.advance(np.zeros(len(plant.joint_q)), 0.5)
+        rates = np.zeros(len(plant.joint_q))
+        # pitch joint 6, at wheel 3, to -0.2 rad: R_7 = R_6 Ry(psi_6) tilts the
+        # rear part's links up, so the lighter front (links 1-6) rises off the ground
+        rates[5] = -0.2
+        plant.advance(rates, 1.0)
+        state = plant.advance(np.zeros(len(plant.joint_q)), 2.0)
+        loads = np.array(state["loads"]).reshape(-1, 2).sum(axis=1)
+        self.assertLess(loads[0] + loads[1], 0.05)
+        self.assertGreater(loads[2], 2 * max(loads[3:]))
+        self.assertAlmostEqual(sum(loads) / (1.386 * 9.81), 1.0, delta=0.002)
+        # wheel 1 hangs 2 x 0.181 m ahead of wheel 3: raised by about 0.362 sin(0.2)
+        head_z = plant.measurement()["head_position"][2]
+        self.assertGreater(head_z, 0.029 + 0.06)
+
+
+if __name__ == "__main__":
+    unittest.main()
+
+
+class ShortCrossing(unittest.TestCase):
+    """The first 40 s of condition 1 in physics, through `snakecross serve`
+    and `snakecross report`: wheel 1 is carried onto the step with the
+    robot statically safe (no housing on the terrain, the centre of mass at
+    least 10 mm inside the support of the loaded wheels)."""
+
+    def test_condition1_lands_wheel_1_statically_safe(self):
+        import subprocess
+        import tempfile
+
+        with tempfile.TemporaryDirectory() as out:
+            subprocess.run(
+                [sys.executable, "physics/mujoco_plant.py", "scenarios/condition1.toml",
+                 "--duration", "40", "--out", out, "--snakecross", SNAKECROSS],
+                check=True, capture_output=True, text=True,
+            )
+            summary = open(os.path.join(out, "summary.txt")).read()
+            log = open(os.path.join(out, "log.csv")).read()
+        self.assertNotIn("link housings on the terrain", summary)
+        margin = float(summary.split("smallest support margin: ")[1].split(" mm")[0])
+        self.assertGreaterEqual(margin, 10.0, summary)
+        # by 40 s the connection part has moved on: wheel 1 rests on the step (n_c = 4 from it)
+        rows = [line.split(",") for line in log.splitlines()[1:] if not line.startswith("#")]
+        header = log.splitlines()[0].split(",")
+        i_re = header.index("i_re")
+        self.assertEqual(rows[-1][i_re], "4")
