@@ -4,8 +4,10 @@
 use anyhow::Result;
 use kinematics::file::{FileError, Location, read_text};
 use kinematics::interface::RobotVisitor;
-use kinematics::quantities::{BUNDLE, Entries, HEAD, Layout, Quantity};
-use kinematics::{Bundle, Config, Geometry, HeadBundle, Redundancy, RobotKinematics, State};
+use kinematics::quantities::{BUNDLE, Entries, HEAD, Layout, Quantity, STATICS};
+use kinematics::{
+    Bundle, Config, Geometry, HeadBundle, Redundancy, RobotKinematics, State, Statics,
+};
 use serde::Deserialize;
 use serde_json::{Value, json};
 use std::path::Path;
@@ -177,6 +179,7 @@ fn quantity_json<A>(q: &Quantity<A>, values: &dyn Entries<f64>, arg: A) -> Value
 pub fn to_json<const N: usize, const NJ: usize, const MC: usize>(
     b: &Bundle<N, MC>,
     h: &HeadBundle<N, NJ>,
+    st: &Statics<N, NJ>,
     n_h: usize,
     i_re: usize,
 ) -> Value {
@@ -203,6 +206,9 @@ pub fn to_json<const N: usize, const NJ: usize, const MC: usize>(
     for (q, values) in HEAD.iter().zip(h.entries()) {
         obj.insert(q.symbol.into(), quantity_json(q, values, n_h));
     }
+    for (q, values) in STATICS.iter().zip(st.entries()) {
+        obj.insert(q.symbol.into(), quantity_json(q, values, N));
+    }
     out
 }
 
@@ -224,9 +230,12 @@ impl RobotVisitor for Eval<'_> {
         robot.evaluate(config, &state, &mut b)?;
         let mut h = HeadBundle::<N, NJ>::default();
         robot.evaluate_head(&state, &mut h);
+        let mut st = Statics::<N, NJ>::default();
+        robot.evaluate_statics(&state, &mut st);
         Ok(to_json(
             &b,
             &h,
+            &st,
             self.robot_geometry.head_adaptive_wheels,
             config.i_re(N),
         ))

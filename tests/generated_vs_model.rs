@@ -7,7 +7,8 @@ mod common;
 use common::{Rng, random_state, scaled_error};
 use generated::{N5Unequal, N7Unequal, Paper};
 use kinematics::{
-    Bundle, FiniteDifference, ForwardAd, HeadBundle, ModelRobot, RobotKinematics, all_configs,
+    Bundle, FiniteDifference, ForwardAd, HeadBundle, ModelRobot, RobotKinematics, Statics,
+    all_configs,
 };
 
 /// Compare every configuration of `robot` with `reference` on `states` random
@@ -65,6 +66,21 @@ fn largest_error<const N: usize, const NJ: usize, const MC: usize>(
             }
         }
     }
+    // statics
+    let (mut sg, mut sw) = (Statics::<N, NJ>::default(), Statics::<N, NJ>::default());
+    for _ in 0..states / all_configs(&g).len().max(1) + 1 {
+        let s = random_state::<NJ>(&mut rng, &g);
+        robot.evaluate_statics(&s, &mut sg);
+        reference.evaluate_statics(&s, &mut sw);
+        for ((name, i, j, a), (.., b)) in sg.values().into_iter().zip(sw.values()) {
+            let e = scaled_error(a, b);
+            worst = worst.max(e);
+            assert!(
+                e < if states < 1000 { 2e-6 } else { 1e-12 },
+                "statics {name}[({i}, {j})]: generated {a}, reference {b}"
+            );
+        }
+    }
     worst
 }
 
@@ -112,4 +128,68 @@ fn generated_geometry_matches_its_robot_file() {
         };
         assert_eq!(from_file, baked, "{name}");
     }
+}
+
+/// The statics against a hand derivation: a straight robot along the front
+/// plane's x axis. Its centre of mass is the mass-weighted mean of the link
+/// midpoints and axle centres along the line; turning joint `j` by `dq`
+/// swings everything behind it about the joint's axis `u`, so
+/// `d com / d psi_j = (1/M) sum_behind m_i u x (c_i - p_j)`.
+#[test]
+fn statics_of_a_straight_robot_match_a_hand_derivation() {
+    let g = generated::n7_unequal::geometry();
+    let robot = N7Unequal::new();
+    let mut st = Statics::<7, 13>::default();
+    let state = kinematics::State::<13> {
+        w_h: [0.3, -0.1, 0.0], // heading along +x_f: the body lies along +x_f behind the head
+        psi: [0.0; 13],
+        p_front: [0.2, 0.1, 0.05],
+        theta_front: [0.1, -0.05, 0.4],
+        redundancy: kinematics::Redundancy {
+            d_d: 0.2,
+            d_r: 0.2,
+            g1: 0.7,
+            g2: 0.3,
+        },
+        w_r: [0.0; 3],
+    };
+    robot.evaluate_statics(&state, &mut st);
+    let plane = kinematics::frames::FrontPlane::new(state.p_front, state.theta_front);
+    let (x, y, z) = (
+        plane.rotation.column(0).into_owned(),
+        plane.rotation.column(1).into_owned(),
+        plane.rotation.column(2).into_owned(),
+    );
+    let head = plane.point(0.3, -0.1, g.wheel_radius);
+    // distance of each joint (rear end of link j) behind the head
+    let ends: Vec<f64> = std::iter::once(0.0)
+        .chain(g.link_lengths.iter().scan(0.0, |s, l| {
+            *s += l;
+            Some(*s)
+        }))
+        .collect();
+    // masses along the line: link j at its midpoint, pair k at the rear end of link 2k
+    let mut parts: Vec<(f64, f64)> = (0..g.link_lengths.len())
+        .map(|j| (g.link_masses[j], 0.5 * (ends[j] + ends[j + 1])))
+        .collect();
+    parts.extend((1..=g.wheels).map(|k| (2.0 * g.wheel_mass, ends[2 * k])));
+    let total: f64 = parts.iter().map(|p| p.0).sum();
+    let along = parts.iter().map(|(m, s)| m * s).sum::<f64>() / total;
+    let com = head + x * along;
+    assert!((st.com - com).norm() < 1e-12, "{} vs {com}", st.com);
+    for j in 1..=13 {
+        // yaw joints turn about the body's z (the plane's normal), pitch about its y
+        let u = if j % 2 == 1 { z } else { y };
+        let behind: nalgebra::Vector3<f64> = parts
+            .iter()
+            .filter(|(_, s)| *s > ends[j])
+            .map(|(m, s)| u.cross(&(x * (s - ends[j]))) * *m)
+            .sum();
+        let want = behind / total;
+        let got = st.com_psi.column(j - 1).into_owned();
+        assert!((got - want).norm() < 1e-12, "joint {j}: {got} vs {want}");
+    }
+    // moving the head along the plane moves the centre of mass with it
+    assert!((st.com_w_h.column(0) - x).norm() < 1e-12);
+    assert!((st.com_w_h.column(1) - y).norm() < 1e-12);
 }

@@ -4,8 +4,10 @@
 use crate::emit::{OpCounts, Store, statements};
 use crate::graph::Graph;
 use crate::sym::{Sym, Trace};
-use kinematics::bundle::{BundleOf, HeadBundleOf, StateOf, bundle, head_bundle};
-use kinematics::quantities::{BUNDLE, Entries, HEAD, Layout, Quantity};
+use kinematics::bundle::{
+    BundleOf, HeadBundleOf, StateOf, StaticsOf, bundle, head_bundle, statics,
+};
+use kinematics::quantities::{BUNDLE, Entries, HEAD, Layout, Quantity, STATICS};
 use kinematics::{Config, ForwardAd, Geometry, all_configs};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
@@ -140,6 +142,10 @@ fn bundle_stores(b: &BundleOf<Sym>) -> Vec<Store> {
 
 fn head_stores(h: &HeadBundleOf<Sym>) -> Vec<Store> {
     stores(&HEAD, &h.entries(), h.n_h)
+}
+
+fn statics_stores(s: &StaticsOf<Sym>, wheels: usize) -> Vec<Store> {
+    stores(&STATICS, &s.entries(), wheels)
 }
 
 fn check_comparisons(function: &str, graph: &Graph) -> Result<(), GenerateError> {
@@ -332,6 +338,41 @@ fn head_function(g: &Geometry, sizes: &Sizes, out: &mut Functions) -> Result<Ide
     Ok(hf)
 }
 
+/// The statics' function (centre of mass and its Jacobian, wheel centres
+/// and axles); returns its name.
+fn statics_function(
+    g: &Geometry,
+    sizes: &Sizes,
+    out: &mut Functions,
+) -> Result<Ident, GenerateError> {
+    let Sizes { n, nj, .. } = sizes;
+    let name = "statics".to_string();
+    let (body, counts) = trace_function(
+        &name,
+        g,
+        |s| statics(g, s, &ForwardAd),
+        |st| statics_stores(st, g.wheels),
+    )?;
+    let f = ident(&name);
+    let doc1 = " Statics: the centre of mass with its Jacobian in [w_h, psi] (the head on the plane of p_front, theta_front), every axle centre and axle.";
+    let doc2 = counts_doc(&counts);
+    out.items.extend(quote! {
+        #[doc = #doc1]
+        #[doc = ""]
+        #[doc = #doc2]
+        pub fn #f(s: &State<#nj>, out: &mut Statics<#n, #nj>) {
+            *out = Statics::default();
+            #body
+        }
+    });
+    out.reports.push(FunctionReport {
+        name,
+        counts,
+        lines: 0,
+    });
+    Ok(f)
+}
+
 /// The module's constants, its geometry, its type and the `RobotKinematics` impl.
 fn robot_items(
     g: &Geometry,
@@ -339,6 +380,7 @@ fn robot_items(
     sizes: &Sizes,
     arms: &TokenStream,
     hf: &Ident,
+    sf: &Ident,
 ) -> TokenStream {
     let Sizes {
         n: nl,
@@ -369,7 +411,7 @@ fn robot_items(
         g.name
     );
     quote! {
-        use kinematics::{Bundle, Config, Geometry, HeadBundle, RobotKinematics, State, UnsupportedConfig};
+        use kinematics::{Bundle, Config, Geometry, HeadBundle, RobotKinematics, State, Statics, UnsupportedConfig};
 
         /// Number of wheels `n`.
         pub const WHEELS: usize = #nl;
@@ -437,6 +479,10 @@ fn robot_items(
             fn evaluate_head(&self, state: &State<#njl>, out: &mut HeadBundle<#nl, #njl>) {
                 #hf(state, out)
             }
+
+            fn evaluate_statics(&self, state: &State<#njl>, out: &mut Statics<#nl, #njl>) {
+                #sf(state, out)
+            }
         }
 
     }
@@ -448,7 +494,8 @@ pub fn generate_robot(g: &Geometry, source: &str) -> Result<RobotModule, Generat
     let mut functions = Functions::default();
     configuration_functions(g, &sizes, &mut functions)?;
     let hf = head_function(g, &sizes, &mut functions)?;
-    let robot = robot_items(g, source, &sizes, &functions.arms, &hf);
+    let sf = statics_function(g, &sizes, &mut functions)?;
+    let robot = robot_items(g, source, &sizes, &functions.arms, &hf, &sf);
     let Functions {
         items, mut reports, ..
     } = functions;

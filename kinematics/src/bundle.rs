@@ -89,6 +89,42 @@ pub struct HeadBundleOf<S> {
     pub eta: Vec<S>,
 }
 
+/// The statics of the robot at a pose: its centre of mass with the Jacobian
+/// in `[w_h, psi]` (the head on the plane of `p_front`, `theta_front`), and
+/// every wheel pair's axle centre and axle direction (toward the left wheel).
+#[derive(Clone, Debug)]
+pub struct StaticsOf<S> {
+    pub com: [S; 3],
+    /// `d com / d w_h` (3 × 3) and `d com / d psi` (3 × (2n - 1)).
+    pub com_w_h: DMatrix<S>,
+    pub com_psi: DMatrix<S>,
+    /// Axle centres and axles, one column per wheel pair (3 × n).
+    pub wheels: DMatrix<S>,
+    pub axles: DMatrix<S>,
+}
+
+/// The statics at `state` (its `w_h`, `psi`, and the plane in `p_front`, `theta_front`).
+pub fn statics<S: Real, D: Differentiator<S>>(
+    g: &Geometry,
+    state: &StateOf<S>,
+    diff: &D,
+) -> StaticsOf<S> {
+    let n = g.wheels;
+    let mut x = state.w_h.to_vec();
+    x.extend(&state.psi);
+    let mut p = state.p_front.to_vec();
+    p.extend(state.theta_front);
+    let (v, j) = diff.jacobian(&crate::model::WholeBody { geometry: g }, &x, &p);
+    let columns = |at: usize| DMatrix::from_fn(3, n, |i, k| v[at + 3 * k + i]);
+    StaticsOf {
+        com: [v[0], v[1], v[2]],
+        com_w_h: rows(&j, 0, 3).columns(0, 3).into_owned(),
+        com_psi: rows(&j, 0, 3).columns(3, g.joints()).into_owned(),
+        wheels: columns(3),
+        axles: columns(3 + 3 * n),
+    }
+}
+
 fn rows<S: Real>(m: &DMatrix<S>, first: usize, count: usize) -> DMatrix<S> {
     m.rows(first, count).into_owned()
 }

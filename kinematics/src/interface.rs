@@ -12,10 +12,10 @@
 //! the controller relies on (a zero column of `H2` is a joint that does not
 //! move, a zero row of `A1` a wheel that does not exist).
 
-use crate::bundle::{BundleOf, HeadBundleOf, StateOf};
+use crate::bundle::{BundleOf, HeadBundleOf, StateOf, StaticsOf};
 use crate::config::{Config, Dims};
 use crate::geometry::Geometry;
-use crate::quantities::{BUNDLE, Entries, EntriesMut, HEAD};
+use crate::quantities::{BUNDLE, Entries, EntriesMut, HEAD, STATICS};
 use nalgebra::{SMatrix, SVector};
 
 /// Redundancy constants of (37)-(39).
@@ -193,6 +193,36 @@ impl<const N: usize, const NJ: usize> HeadBundle<N, NJ> {
     }
 }
 
+/// The statics in fixed-size storage (see [`StaticsOf`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Statics<const N: usize, const NJ: usize> {
+    pub com: SVector<f64, 3>,
+    pub com_w_h: SMatrix<f64, 3, 3>,
+    pub com_psi: SMatrix<f64, 3, NJ>,
+    pub wheels: SMatrix<f64, 3, N>,
+    pub axles: SMatrix<f64, 3, N>,
+}
+
+impl<const N: usize, const NJ: usize> Default for Statics<N, NJ> {
+    fn default() -> Self {
+        Statics {
+            com: SVector::zeros(),
+            com_w_h: SMatrix::zeros(),
+            com_psi: SMatrix::zeros(),
+            wheels: SMatrix::zeros(),
+            axles: SMatrix::zeros(),
+        }
+    }
+}
+
+impl<const N: usize, const NJ: usize> Statics<N, NJ> {
+    pub fn fill_from(&mut self, m: &StaticsOf<f64>) {
+        for ((q, dst), src) in STATICS.iter().zip(self.entries_mut()).zip(m.entries()) {
+            copy_entries((q.shape)(N), dst, src);
+        }
+    }
+}
+
 /// A configuration this robot's kinematics were not generated for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
 #[error(
@@ -222,6 +252,10 @@ pub trait RobotKinematics<const N: usize, const NJ: usize, const MC: usize> {
     /// Fill `out` with the head adaptive motion's quantities for the
     /// geometry's `n_h` (wheel `n_h` at `state.w_r`).
     fn evaluate_head(&self, state: &State<NJ>, out: &mut HeadBundle<N, NJ>);
+
+    /// Fill `out` with the statics at `state`: the head at `state.w_h` on
+    /// the plane `state.p_front`, `state.theta_front`, the joints at `state.psi`.
+    fn evaluate_statics(&self, state: &State<NJ>, out: &mut Statics<N, NJ>);
 }
 
 /// Check that a geometry fits the const sizes `N`, `NJ`, `MC`.
@@ -257,5 +291,8 @@ impl<R: RobotKinematics<N, NJ, MC> + ?Sized, const N: usize, const NJ: usize, co
     }
     fn evaluate_head(&self, state: &State<NJ>, out: &mut HeadBundle<N, NJ>) {
         (**self).evaluate_head(state, out)
+    }
+    fn evaluate_statics(&self, state: &State<NJ>, out: &mut Statics<N, NJ>) {
+        (**self).evaluate_statics(state, out)
     }
 }

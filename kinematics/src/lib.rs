@@ -19,12 +19,14 @@ pub mod quantities;
 pub mod runtime;
 pub mod statics;
 
-pub use bundle::{BundleOf, HeadBundleOf, StateOf};
+pub use bundle::{BundleOf, HeadBundleOf, StateOf, StaticsOf};
 pub use config::{Config, Dims, all_configs};
 pub use differentiate::{Differentiator, FiniteDifference, ForwardAd};
 pub use file::FileError;
 pub use geometry::Geometry;
-pub use interface::{Bundle, HeadBundle, Redundancy, RobotKinematics, State, UnsupportedConfig};
+pub use interface::{
+    Bundle, HeadBundle, Redundancy, RobotKinematics, State, Statics, UnsupportedConfig,
+};
 pub use runtime::ModelRobot;
 
 /// The scalar bound of the model: plain `f64`, num-dual's vector duals, or

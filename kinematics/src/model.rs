@@ -282,3 +282,31 @@ impl StageFn for HeadPart<'_> {
         out
     }
 }
+
+/// The whole body from the head on a plane (`x = [w_h, psi]`, `w_h` in the
+/// plane's axes, `p = [plane origin, plane roll, pitch, yaw]`): the centre
+/// of mass, then every wheel pair's axle centre, then every axle (toward the
+/// left wheel), the statics of the robot on its wheels need nothing else.
+pub struct WholeBody<'g> {
+    pub geometry: &'g Geometry,
+}
+
+impl StageFn for WholeBody<'_> {
+    fn outputs(&self) -> usize {
+        3 + 6 * self.geometry.wheels
+    }
+    fn eval<T: Real>(&self, x: &[T], p: &[T]) -> Vec<T> {
+        let g = self.geometry;
+        let plane = FrontPlane::new([p[0], p[1], p[2]], [p[3], p[4], p[5]]);
+        let body = crate::body::from_head_on_plane(g, &plane, [x[0], x[1], x[2]], &x[3..]);
+        let com = crate::statics::centre_of_mass(g, &body);
+        let mut out: Vec<T> = com.iter().copied().collect();
+        for k in 1..=g.wheels {
+            out.extend(body.wheel(k).iter().copied());
+        }
+        for k in 1..=g.wheels {
+            out.extend(body.axle(k).iter().copied());
+        }
+        out
+    }
+}

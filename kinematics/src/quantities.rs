@@ -5,9 +5,9 @@
 //! order, so that the generator's stores, [`Bundle::fill_from`], `eval`, the
 //! benchmark and the tests all walk the same list.
 
-use crate::bundle::{BundleOf, HeadBundleOf};
+use crate::bundle::{BundleOf, HeadBundleOf, StaticsOf};
 use crate::config::Dims;
-use crate::interface::{Bundle, HeadBundle};
+use crate::interface::{Bundle, HeadBundle, Statics};
 use nalgebra::{DMatrix, SMatrix};
 
 /// How a quantity is stored and printed.
@@ -146,6 +146,8 @@ macro_rules! quantities {
 pub const BUNDLE_COUNT: usize = 18;
 /// Number of quantities in a [`HeadBundle`].
 pub const HEAD_COUNT: usize = 5;
+/// Number of quantities in a [`Statics`].
+pub const STATICS_COUNT: usize = 5;
 
 quantities! {
     BUNDLE, BUNDLE_COUNT, Dims,
@@ -180,6 +182,16 @@ quantities! {
     eta "eta_h" Row |n_h| (1, 2 * n_h);
 }
 
+quantities! {
+    STATICS, STATICS_COUNT, usize,
+    Statics [const N: usize, const NJ: usize] [N, NJ], StaticsOf;
+    com "com" Vector |_| (3, 1);
+    com_w_h "dcom_dw_h" Matrix |_| (3, 3);
+    com_psi "dcom_dpsi" Matrix |n| (3, 2 * n - 1);
+    wheels "wheel_centres" Matrix |n| (3, n);
+    axles "axles" Matrix |n| (3, n);
+}
+
 /// One entry of a quantity: its field, row, column and value.
 pub type Value = (&'static str, usize, usize, f64);
 
@@ -201,6 +213,13 @@ impl<const N: usize, const MC: usize> Bundle<N, MC> {
     /// configuration, in the order of [`BUNDLE`].
     pub fn values(&self) -> Vec<Value> {
         values_of(&BUNDLE, &self.entries(), self.dims)
+    }
+}
+
+impl<const N: usize, const NJ: usize> Statics<N, NJ> {
+    /// Every entry of every quantity, in the order of [`STATICS`].
+    pub fn values(&self) -> Vec<Value> {
+        values_of(&STATICS, &self.entries(), N)
     }
 }
 

@@ -1,11 +1,11 @@
 //! The model evaluated at run time behind the same interface as generated
 //! code: the reference for tests, and the baseline for benchmarks.
 
-use crate::bundle::{bundle, head_bundle};
+use crate::bundle::{bundle, head_bundle, statics};
 use crate::config::Config;
 use crate::differentiate::Differentiator;
 use crate::geometry::Geometry;
-use crate::interface::{Bundle, HeadBundle, RobotKinematics, State, UnsupportedConfig};
+use crate::interface::{Bundle, HeadBundle, RobotKinematics, State, Statics, UnsupportedConfig};
 
 /// [`RobotKinematics`] by evaluating the generic model with `D`
 /// ([`crate::ForwardAd`] or [`crate::FiniteDifference`]). Allocates; not for a
@@ -59,5 +59,9 @@ impl<D: Differentiator<f64>, const N: usize, const NJ: usize, const MC: usize>
             &state.to_model(),
             &self.method,
         ));
+    }
+
+    fn evaluate_statics(&self, state: &State<NJ>, out: &mut Statics<N, NJ>) {
+        out.fill_from(&statics(&self.geometry, &state.to_model(), &self.method));
     }
 }
