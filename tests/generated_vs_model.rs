@@ -177,13 +177,13 @@ fn statics_of_a_straight_robot_match_a_hand_derivation() {
     let along = parts.iter().map(|(m, s)| m * s).sum::<f64>() / total;
     let com = head + x * along;
     assert!((st.com - com).norm() < 1e-12, "{} vs {com}", st.com);
-    for j in 1..=13 {
+    for (j, &at) in ends.iter().enumerate().take(14).skip(1) {
         // yaw joints turn about the body's z (the plane's normal), pitch about its y
         let u = if j % 2 == 1 { z } else { y };
         let behind: nalgebra::Vector3<f64> = parts
             .iter()
-            .filter(|(_, s)| *s > ends[j])
-            .map(|(m, s)| u.cross(&(x * (s - ends[j]))) * *m)
+            .filter(|(_, s)| *s > at)
+            .map(|(m, s)| u.cross(&(x * (s - at))) * *m)
             .sum();
         let want = behind / total;
         let got = st.com_psi.column(j - 1).into_owned();
