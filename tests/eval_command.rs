@@ -84,7 +84,9 @@ fn reference<const N: usize, const NJ: usize, const MC: usize>(
     RobotKinematics::<N, NJ, MC>::evaluate(&model, config, &state, &mut b).unwrap();
     let mut h = HeadBundle::<N, NJ>::default();
     RobotKinematics::<N, NJ, MC>::evaluate_head(&model, &state, &mut h);
-    snakecross::eval::to_json(&b, &h, g.head_adaptive_wheels, config.i_re(N))
+    let mut st = kinematics::Statics::<N, NJ>::default();
+    RobotKinematics::<N, NJ, MC>::evaluate_statics(&model, &state, &mut st);
+    snakecross::eval::to_json(&b, &h, &st, g.head_adaptive_wheels, config.i_re(N))
 }
 
 #[test]
