@@ -76,3 +76,45 @@ fn a_robot_heading_plus_x_keeps_its_heading_when_still() {
     }
     assert!((plant.r1 - rot_z(std::f64::consts::PI)).norm() < 1e-8);
 }
+
+/// A pose whose centre of mass is outside the support of the wheels on the
+/// ground tips. The front twelve links rise at 0.6 rad from wheel 6, the
+/// rear six lie on the ground: the centre of mass is far ahead of wheel 6,
+/// the first wheel on the ground. The plant turns the robot forward over
+/// wheel 6 until another point reaches the ground, reports it, and then the
+/// wheels on the ground hold the weight.
+#[test]
+fn a_pose_with_its_centre_of_mass_outside_the_support_tips() {
+    let mut psi = vec![0.0; 17];
+    psi[11] = -0.6; // pitch joint 12 straightens the rear part below the raised front
+    let mut plant = paper_plant(psi);
+    let g = plant.geometry.clone();
+    let rise = 12.0 * 0.0905 * 0.6f64.sin();
+    plant.r1 = rot_z(std::f64::consts::PI) * kinematics::frames::rot_y(0.6);
+    plant.head = Vector3::new(0.0, 0.0, g.wheel_radius + rise);
+    let body = plant.body();
+    for k in 6..=9 {
+        assert!(
+            (body.wheel(k).z - g.wheel_radius).abs() < 1e-9,
+            "wheel {k} off the ground"
+        );
+    }
+    let com = kinematics::statics::centre_of_mass(&g, &body);
+    let on_ground: Vec<Vector3<f64>> = (6..=9)
+        .flat_map(|k| kinematics::statics::wheel_contacts(&g, &plant.front, &body, k))
+        .collect();
+    let margin = kinematics::statics::support_margin(&com, &on_ground);
+    assert!(margin < -0.1, "the pose should not stand: margin {margin}");
+    let report = plant.advance(&[0.0; 17], 0.2, 10, &[true; 9]);
+    assert!(report.tipped);
+    let after = plant.body();
+    // it fell forward: the head came down, and the wheels on the ground hold the weight
+    assert!(
+        after.head().z < 0.5 * body.head().z,
+        "{} -> {}",
+        body.head().z,
+        after.head().z
+    );
+    let total: f64 = report.loads.iter().sum();
+    assert!((total - g.total_mass() * 9.81).abs() < 1e-6, "{total}");
+}

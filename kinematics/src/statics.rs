@@ -119,6 +119,102 @@ pub fn convex_hull(mut points: Vec<Vector2<f64>>) -> Vec<Vector2<f64>> {
     hull
 }
 
+/// Normal loads that hold the robot's weight `weight` \[N\] on `contacts`
+/// with its centre of mass at `com`: the vertical force and the two moments
+/// about horizontal axes balance. Of all such loads, none negative, those
+/// with the smallest sum of squares (a rigid body on equally stiff
+/// contacts); `None` when the centre of mass is outside their support (no
+/// such loads exist: the robot tips).
+pub fn loads(com: &Vector3<f64>, contacts: &[Vector3<f64>], weight: f64) -> Option<Vec<f64>> {
+    if contacts.is_empty() || support_margin(com, contacts) < 0.0 {
+        return None;
+    }
+    let target = Vector3::new(weight, weight * com.x, weight * com.y);
+    let row = |p: &Vector3<f64>| Vector3::new(1.0, p.x, p.y);
+    // the least-norm loads over a shrinking set: drop the most negative
+    let mut free: Vec<bool> = vec![true; contacts.len()];
+    for _ in 0..contacts.len() {
+        let mut gram = nalgebra::Matrix3::<f64>::zeros();
+        for (p, _) in contacts.iter().zip(&free).filter(|(_, f)| **f) {
+            gram += row(p) * row(p).transpose();
+        }
+        // a free set on one line cannot balance both moments
+        let Some(inverse) = gram
+            .try_inverse()
+            .filter(|i| i.iter().all(|x| x.is_finite()))
+        else {
+            break;
+        };
+        let lambda = inverse * target;
+        let f: Vec<f64> = contacts
+            .iter()
+            .zip(&free)
+            .map(|(p, &on)| if on { row(p).dot(&lambda) } else { 0.0 })
+            .collect();
+        let least = (0..f.len())
+            .filter(|&i| free[i])
+            .min_by(|&i, &j| f[i].total_cmp(&f[j]));
+        match least {
+            Some(i) if f[i] < 0.0 => free[i] = false,
+            _ => return Some(f),
+        }
+    }
+    Some(nonnegative_least_squares(contacts, &target))
+}
+
+/// Loads `f >= 0` with `sum f_i [1, x_i, y_i] = target` (Lawson and
+/// Hanson's active set method), where the least-norm ones ran into a set on
+/// one line: at most three contacts carry the weight.
+fn nonnegative_least_squares(contacts: &[Vector3<f64>], target: &Vector3<f64>) -> Vec<f64> {
+    let a = nalgebra::DMatrix::from_fn(3, contacts.len(), |i, j| {
+        [1.0, contacts[j].x, contacts[j].y][i]
+    });
+    let b = nalgebra::DVector::from_column_slice(target.as_slice());
+    let mut f = nalgebra::DVector::<f64>::zeros(contacts.len());
+    let mut passive = vec![false; contacts.len()];
+    for _ in 0..3 * contacts.len() {
+        let w = a.transpose() * (&b - &a * &f);
+        let Some(j) = (0..contacts.len())
+            .filter(|&j| !passive[j] && w[j] > 1e-12 * target.norm())
+            .max_by(|&i, &k| w[i].total_cmp(&w[k]))
+        else {
+            break;
+        };
+        passive[j] = true;
+        loop {
+            let cols: Vec<usize> = (0..contacts.len()).filter(|&j| passive[j]).collect();
+            let sub = a.select_columns(&cols);
+            let Some(z) = (sub.transpose() * &sub)
+                .try_inverse()
+                .map(|i| i * sub.transpose() * &b)
+            else {
+                break;
+            };
+            if z.iter().all(|&x| x > 0.0) {
+                for (k, &c) in cols.iter().enumerate() {
+                    f[c] = z[k];
+                }
+                break;
+            }
+            // step toward z until a load reaches zero, and free it
+            let mut alpha: f64 = 1.0;
+            for (k, &c) in cols.iter().enumerate() {
+                if z[k] <= 0.0 {
+                    alpha = alpha.min(f[c] / (f[c] - z[k]));
+                }
+            }
+            for (k, &c) in cols.iter().enumerate() {
+                f[c] += alpha * (z[k] - f[c]);
+                if f[c] <= 1e-15 {
+                    f[c] = 0.0;
+                    passive[c] = false;
+                }
+            }
+        }
+    }
+    f.iter().copied().collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -146,5 +242,29 @@ mod tests {
         assert_eq!(support_margin(&v(0.5, 0.0), &line), 0.0);
         assert!((support_margin(&v(0.5, 0.1), &line) + 0.1).abs() < 1e-15);
         assert_eq!(support_margin(&v(0.0, 0.0), &[]), f64::NEG_INFINITY);
+    }
+
+    #[test]
+    fn loads_balance_the_weight_and_its_moments() {
+        // a centre of mass a quarter of the way along a rectangle's long side
+        let pts = [v(0.0, 0.0), v(1.0, 0.0), v(1.0, 0.2), v(0.0, 0.2)];
+        let com = v(0.25, 0.1);
+        let f = loads(&com, &pts, 10.0).unwrap();
+        let total: f64 = f.iter().sum();
+        let mx: f64 = f.iter().zip(&pts).map(|(f, p)| f * p.x).sum();
+        let my: f64 = f.iter().zip(&pts).map(|(f, p)| f * p.y).sum();
+        assert!((total - 10.0).abs() < 1e-9 && (mx - 2.5).abs() < 1e-9 && (my - 1.0).abs() < 1e-9);
+        // lever rule: the near side carries three quarters
+        assert!((f[0] + f[3] - 7.5).abs() < 1e-9, "{f:?}");
+        assert!(f.iter().all(|&x| x >= 0.0));
+        // beyond the support there are no such loads
+        assert!(loads(&v(1.2, 0.1), &pts, 10.0).is_none());
+        // a point far off one side takes no load, not a negative one
+        let mut more = pts.to_vec();
+        more.push(v(3.0, 0.1));
+        let f = loads(&v(0.2, 0.1), &more, 10.0).unwrap();
+        assert!(f.iter().all(|&x| x >= 0.0), "{f:?}");
+        let total: f64 = f.iter().sum();
+        assert!((total - 10.0).abs() < 1e-9);
     }
 }

@@ -46,6 +46,8 @@ pub struct PlantState {
     /// Links whose housing touched the terrain during the cycle (index 0 is
     /// link 1); empty where the plant does not model housings.
     pub housing: Vec<bool>,
+    /// The robot tipped over the edge of its support during the cycle.
+    pub tipped: bool,
 }
 
 impl Row {
@@ -68,6 +70,7 @@ impl Row {
                 joint_stop: false,
                 loads: vec![f64::NAN; 2 * joints.div_ceil(2)],
                 housing: Vec::new(),
+                tipped: false,
             },
         }
     }
@@ -150,6 +153,7 @@ fn columns(joints: usize) -> [Group; 8] {
                 "grounded",
                 "joint_stop",
                 "housing",
+                "tipped",
             ]),
             |r, f| r.plant.write(f),
             |r, c| r.plant.read(c),
@@ -203,6 +207,7 @@ impl Cells for PlantState {
         write_flags('w', &self.grounded, out);
         self.joint_stop.write(out);
         write_flags('h', &self.housing, out);
+        self.tipped.write(out);
     }
     fn read(&mut self, cells: &mut dyn Iterator<Item = &str>) -> Option<()> {
         self.min_clearance.read(cells)?;
@@ -211,7 +216,7 @@ impl Cells for PlantState {
         self.grounded = read_flags('w', cells)?;
         self.joint_stop.read(cells)?;
         self.housing = read_flags('h', cells)?;
-        Some(())
+        self.tipped.read(cells)
     }
 }
 

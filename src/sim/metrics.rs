@@ -66,6 +66,9 @@ pub struct Metrics {
     pub min_support_margin: f64,
     pub min_support_margin_t: f64,
     pub tipping_cycles: usize,
+    /// Cycles in which the plant tipped the robot over an edge of its support, and the first.
+    pub tipped_cycles: usize,
+    pub first_tip_t: f64,
     /// The least normal load on a wheel pair the scheme rests \[N\], when,
     /// and which pair (NaN where the plant does not report loads).
     pub least_rested_load: f64,
@@ -102,6 +105,7 @@ pub fn measure(g: &Geometry, front: &FrontPlane<f64>, rows: &[Row], settle_time:
         least_rested_load: f64::NAN,
         least_rested_load_t: f64::NAN,
         housing_first_t: f64::NAN,
+        first_tip_t: f64::NAN,
         ..Metrics::default()
     };
     let mut tracking = Tracking::default();
@@ -293,6 +297,12 @@ impl Metrics {
             (self.min_support_margin, self.min_support_margin_t) = (margin, row.t);
         }
         self.tipping_cycles += (margin < 0.0) as usize;
+        if p.tipped {
+            if self.tipped_cycles == 0 {
+                self.first_tip_t = row.t;
+            }
+            self.tipped_cycles += 1;
+        }
         if known {
             for k in (1..=g.wheels).filter(|&k| row.status.rests_wheel(k)) {
                 let load = p.loads[2 * (k - 1)] + p.loads[2 * (k - 1) + 1];
@@ -364,6 +374,12 @@ impl Metrics {
                 String::new()
             }
         );
+        if self.tipped_cycles > 0 {
+            s += &format!(
+                "the robot TIPPED over the edge of its support in {} cycles, first at t = {:.1} s\n",
+                self.tipped_cycles, self.first_tip_t
+            );
+        }
         if self.least_rested_load.is_nan() {
             s += "least load on a wheel pair the scheme rests: not reported by this plant\n";
         } else {

@@ -14,7 +14,8 @@
 use kinematics::Geometry;
 use kinematics::body::{Body, from_head, from_wheel};
 use kinematics::frames::FrontPlane;
-use nalgebra::{Matrix3, Matrix6, Rotation3, SVector, Vector3, Vector6};
+use kinematics::statics;
+use nalgebra::{Matrix3, Matrix6, Rotation3, SVector, Vector2, Vector3, Vector6};
 
 /// Time constant with which a loaded wheel settles onto the surface \[s\].
 pub const SETTLE_TIME: f64 = 0.5;
@@ -53,11 +54,21 @@ pub struct Plant {
 pub struct StepReport {
     /// Largest skid speed (axle or normal direction) of a grounded wheel \[m/s\].
     pub skid: f64,
-    /// Grounded wheels at the last sub-step (index 0 is wheel 1).
+    /// Wheels bearing load at the last sub-step (index 0 is wheel 1).
     pub grounded: Vec<bool>,
+    /// Normal load on each wheel at the last sub-step, left then right of each pair \[N\].
+    pub loads: Vec<f64>,
     /// A joint reached its hard stop at `psi_lim`.
     pub joint_stop: bool,
+    /// The centre of mass left the support of the wheels on the ground, and
+    /// the robot tipped over an edge of that support onto another point.
+    pub tipped: bool,
 }
+
+/// A wheel pressing harder than this bears load \[N\].
+pub const LOAD_THRESHOLD: f64 = 0.05;
+/// Gravity \[m/s^2\].
+pub const GRAVITY: f64 = 9.81;
 
 /// Which surface a point is over, and its height above it.
 pub fn surface_at(g: &Geometry, front: &FrontPlane<f64>, p: &Vector3<f64>) -> (Vector3<f64>, f64) {
@@ -218,6 +229,114 @@ impl Plant {
             .unwrap_or_else(Vector6::zeros)
     }
 
+    /// The wheels on the ground (within `contact_tolerance`).
+    fn touching(&self, body: &Body<f64>) -> Vec<usize> {
+        let g = &self.geometry;
+        (1..=g.wheels)
+            .filter(|&k| surface_at(g, &self.front, body.wheel(k)).1 <= self.contact_tolerance)
+            .collect()
+    }
+
+    /// The normal loads, left then right of each pair, that hold the robot's
+    /// weight on `wheels` (none where their support does not hold its centre of mass).
+    fn loads_on(&self, body: &Body<f64>, wheels: &[usize]) -> Option<Vec<f64>> {
+        let g = &self.geometry;
+        let points: Vec<Vector3<f64>> = wheels
+            .iter()
+            .flat_map(|&k| statics::wheel_contacts(g, &self.front, body, k))
+            .collect();
+        let com = statics::centre_of_mass(g, body);
+        let f = statics::loads(&com, &points, g.total_mass() * GRAVITY)?;
+        let mut out = vec![0.0; 2 * g.wheels];
+        for (i, &k) in wheels.iter().enumerate() {
+            out[2 * k - 2] = f[2 * i];
+            out[2 * k - 1] = f[2 * i + 1];
+        }
+        Some(out)
+    }
+
+    /// The wheels that carry the robot, by statics, and their normal loads:
+    /// the wheels on the ground that the scheme rests, or, where their
+    /// support does not hold the centre of mass, every wheel on the ground
+    /// (a wheel the scheme lifts carries load where it touches). Where none
+    /// can, the robot first tips over the edge of its support (`true`).
+    /// The loads are those of a rigid body on equally stiff contacts (the
+    /// smallest sum of squares); a real, compliant chain shares its weight
+    /// more evenly among the wheels it rests on.
+    fn bearing(&mut self, body: &Body<f64>, support: &[bool]) -> (Vec<usize>, Vec<f64>, bool) {
+        let touching = self.touching(body);
+        let rested: Vec<usize> = touching
+            .iter()
+            .copied()
+            .filter(|&k| support[k - 1])
+            .collect();
+        for set in [&rested, &touching] {
+            if let Some(f) = self.loads_on(body, set) {
+                return (set.clone(), f, false);
+            }
+        }
+        // neither set holds the centre of mass
+        let com = statics::centre_of_mass(&self.geometry, body);
+        self.tip(body, &touching, &com);
+        let body = self.body();
+        let touching = self.touching(&body);
+        let loads = self.loads_on(&body, &touching);
+        let n = self.geometry.wheels;
+        (touching, loads.unwrap_or_else(|| vec![0.0; 2 * n]), true)
+    }
+
+    /// Tip the robot over the edge of the support of `points` that its centre
+    /// of mass `com` is beyond: turn it about that edge, lowering the centre
+    /// of mass, until another wheel or the centre line of a link reaches the
+    /// terrain (at most a quarter turn).
+    fn tip(&mut self, body: &Body<f64>, wheels: &[usize], com: &Vector3<f64>) {
+        let g = self.geometry.clone();
+        let contacts: Vec<(usize, Vector3<f64>)> = wheels
+            .iter()
+            .flat_map(|&k| statics::wheel_contacts(&g, &self.front, body, k).map(|c| (k, c)))
+            .collect();
+        let points: Vec<Vector3<f64>> = contacts.iter().map(|c| c.1).collect();
+        let Some((a, b)) = tipping_edge(&points, com) else {
+            return;
+        };
+        let wheel_of = |p: &Vector3<f64>| {
+            contacts
+                .iter()
+                .find(|c| (c.1 - p).norm() < 1e-12)
+                .map(|c| c.0)
+        };
+        let edge_wheels = [wheel_of(&a), wheel_of(&b)];
+        // over one pair's two wheels the robot rolls about that axle; over
+        // wheels of two pairs it turns about the line through their contacts
+        let (pivot, axis) = match edge_wheels {
+            [Some(k), Some(l)] if k == l => (*body.wheel(k), body.axle(k)),
+            _ => (a, Vector3::new(b.x - a.x, b.y - a.y, 0.0).normalize()),
+        };
+        // the sense that lowers the centre of mass
+        let axis = if axis.cross(&(com - pivot)).z < 0.0 {
+            axis
+        } else {
+            -axis
+        };
+        let (head, r1) = (self.head, self.r1);
+        let step = 0.2f64.to_radians();
+        for i in 1..=450 {
+            let turn =
+                Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(axis), step * i as f64);
+            self.head = pivot + turn * (head - pivot);
+            self.r1 = turn * r1;
+            let moved = self.body();
+            // another wheel, or a link's centre line, reaches the terrain
+            let wheel_down = (1..=g.wheels)
+                .filter(|k| !edge_wheels.contains(&Some(*k)))
+                .any(|k| surface_at(&g, &self.front, moved.wheel(k)).1 < 0.0);
+            let (line, _) = min_clearance(&g, &self.front, &moved, 4);
+            if wheel_down || line < -g.wheel_radius {
+                return;
+            }
+        }
+    }
+
     /// Advance by `dt` with the joint rates held, in `substeps` steps.
     /// `support[k-1]` says whether the control scheme rests wheel `k` on the
     /// ground (a kinematic model cannot tell which part of a robot lifts when a
@@ -249,12 +368,17 @@ impl Plant {
         let h = dt / substeps as f64;
         let mut report = StepReport::default();
         for _ in 0..substeps {
-            let body = self.body();
+            let mut body = self.body();
+            let (bearing, loads, tipped) = self.bearing(&body, support);
+            if tipped {
+                body = self.body();
+                report.tipped = true;
+            }
             let mut rows = Vec::new();
             let mut set = vec![false; n];
             for k in 1..=n {
                 let (normal, clearance) = surface_at(&g, &self.front, body.wheel(k));
-                if support[k - 1] && clearance <= self.contact_tolerance {
+                if bearing.contains(&k) {
                     let lateral = slip.filter(|s| s.0 == k).map_or(0.0, |s| s.1);
                     rows.push(Contact {
                         wheel: k,
@@ -295,6 +419,7 @@ impl Plant {
                     .fold(0.0, f64::max),
             );
             report.grounded = set;
+            report.loads = loads;
             // move the base link exactly (a screw motion), then rebuild the body
             let (rot, shift) = screw(&(v - w.cross(&origin)), &w, h);
             let base_frame = rot * body.frame(base_link(base, n));
@@ -343,6 +468,45 @@ pub fn orthonormalized(m: &Matrix3<f64>) -> Matrix3<f64> {
     let x = m.column(0).normalize();
     let y = (m.column(1) - x * x.dot(&m.column(1))).normalize();
     Matrix3::from_columns(&[x, y, x.cross(&y)])
+}
+
+/// The edge of the support of `points` (projected on the horizontal plane)
+/// that `com` is beyond, as its two end points (one point twice where the
+/// support is a single point).
+fn tipping_edge(
+    points: &[Vector3<f64>],
+    com: &Vector3<f64>,
+) -> Option<(Vector3<f64>, Vector3<f64>)> {
+    let hull = statics::convex_hull(points.iter().map(|p| p.xy()).collect());
+    let lift = |q: &Vector2<f64>| {
+        points
+            .iter()
+            .find(|p| (p.xy() - q).norm() < 1e-12)
+            .copied()
+            .unwrap_or(Vector3::new(q.x, q.y, 0.0))
+    };
+    let c = com.xy();
+    match hull.len() {
+        0 => None,
+        1 => {
+            // over a single point: about the horizontal line across the way to the centre of mass
+            let away = c - hull[0];
+            let p = lift(&hull[0]);
+            let across = Vector3::new(-away.y, away.x, 0.0);
+            (across.norm() > 0.0).then(|| (p, p + across.normalize()))
+        }
+        2 => Some((lift(&hull[0]), lift(&hull[1]))),
+        _ => {
+            // the edge with the centre of mass furthest outside it (counter-clockwise hull)
+            let outside = |i: usize| {
+                let (a, b) = (hull[i], hull[(i + 1) % hull.len()]);
+                let e = b - a;
+                -e.perp(&(c - a)) / e.norm()
+            };
+            let i = (0..hull.len()).max_by(|&i, &j| outside(i).total_cmp(&outside(j)))?;
+            Some((lift(&hull[i]), lift(&hull[(i + 1) % hull.len()])))
+        }
+    }
 }
 
 #[cfg(test)]

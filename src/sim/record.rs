@@ -109,6 +109,8 @@ pub fn read(sc: &Scenario, path: &Path) -> Result<Record> {
                 housing: (1..=2 * g.wheels)
                     .map(|j| c.plant.housing_contacts.contains(&j))
                     .collect(),
+                // a physics plant tips by itself: its support margin says when
+                tipped: false,
             },
         };
         let body = super::metrics::body_of(g, &row);

@@ -118,8 +118,9 @@ impl Runner<'_> {
                 skid: report.skid,
                 grounded: report.grounded,
                 joint_stop: report.joint_stop,
-                loads: vec![f64::NAN; 2 * N],
+                loads: report.loads,
                 housing: Vec::new(),
+                tipped: report.tipped,
             },
         }
     }
