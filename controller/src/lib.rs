@@ -64,6 +64,7 @@ mod phase;
 pub mod pinv;
 pub mod record;
 mod straddle;
+mod support;
 pub mod target;
 
 pub use error::*;
@@ -80,6 +81,7 @@ use phase::{Approach, Cycle, PhaseState, Step};
 pub struct Controller<R, const N: usize, const NJ: usize, const MC: usize> {
     model: Model<R, N, NJ, MC>,
     workspace: Workspace<N, NJ, MC>,
+    support: support::SupportScratch<N>,
     phase: PhaseState,
     observer: JointObserver<NJ>,
     feedback: HeadFeedback,
@@ -105,6 +107,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         Ok(Controller {
             model,
             workspace: Workspace::new(),
+            support: support::SupportScratch::new(),
             phase: PhaseState::Approach(Approach::new()),
             observer: JointObserver::new(),
             feedback: HeadFeedback::default(),
@@ -177,6 +180,9 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             cmd
         };
         cmd.status.degraded = cmd.status.is_degraded();
+        (cmd.status.support_margin, cmd.status.least_load) =
+            self.model
+                .support(&mut self.workspace, &mut self.support, m, &cmd.status);
         self.observer.commanded(cmd.psi_dot);
         Ok(cmd)
     }

@@ -151,6 +151,13 @@ record! {
         /// The front-end wheel `i_fe` is still before the edge: the scheme
         /// holds it at the front plane's height but nothing carries it.
         pub cantilevered: bool => ["cantilevered"],
+        /// How far the centre of mass lies inside the support of the wheels
+        /// the scheme rests \[m\] (negative: outside, the robot would tip), by
+        /// the generated statics; none in the head adaptive motion.
+        pub support_margin: Option<f64> => ["support_margin_m"],
+        /// The least normal load on a wheel pair the scheme rests \[N\]
+        /// (a rigid body on equally stiff wheels); none where undetermined.
+        pub least_load: Option<f64> => ["least_load_n"],
     }
 }
 
@@ -178,6 +185,8 @@ impl Status {
             head_bias: 0.0,
             warming_up: false,
             cantilevered: false,
+            support_margin: None,
+            least_load: None,
         }
     }
 

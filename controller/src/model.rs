@@ -30,6 +30,7 @@ pub(crate) struct Workspace<const N: usize, const NJ: usize, const MC: usize> {
     /// Evaluations at a moved front plane (finite differences of the head feedback).
     pub probe: Bundle<N, MC>,
     pub head: HeadBundle<N, NJ>,
+    pub statics: kinematics::Statics<N, NJ>,
 }
 
 impl<const N: usize, const NJ: usize, const MC: usize> Workspace<N, NJ, MC> {
@@ -38,6 +39,7 @@ impl<const N: usize, const NJ: usize, const MC: usize> Workspace<N, NJ, MC> {
             bundle: Bundle::zeros(),
             probe: Bundle::zeros(),
             head: HeadBundle::default(),
+            statics: kinematics::Statics::default(),
         }
     }
 }

@@ -44,6 +44,23 @@ impl Cells for bool {
     }
 }
 
+/// A value that may not exist: an empty cell where it does not.
+impl Cells for Option<f64> {
+    fn write(&self, out: &mut Vec<String>) {
+        match self {
+            Some(x) => x.write(out),
+            None => out.push(String::new()),
+        }
+    }
+    fn read(&mut self, cells: &mut dyn Iterator<Item = &str>) -> Option<()> {
+        *self = match cells.next()? {
+            "" => None,
+            text => Some(text.parse().ok()?),
+        };
+        Some(())
+    }
+}
+
 impl Cells for Phase {
     fn write(&self, out: &mut Vec<String>) {
         out.push(self.name().to_string());

@@ -54,13 +54,18 @@ pub fn wheel_contacts(
 /// hull of `contacts` projected on the horizontal plane \[m\]: positive
 /// inside, negative outside (the robot tips), `-inf` with no contact.
 pub fn support_margin(com: &Vector3<f64>, contacts: &[Vector3<f64>]) -> f64 {
-    let points: Vec<Vector2<f64>> = contacts.iter().map(|p| p.xy()).collect();
-    let hull = convex_hull(points);
-    let c = com.xy();
+    let mut points: Vec<Vector2<f64>> = contacts.iter().map(|p| p.xy()).collect();
+    let mut hull = vec![Vector2::zeros(); 2 * points.len() + 1];
+    let len = convex_hull_in(&mut points, &mut hull);
+    margin_to_hull(&com.xy(), &hull[..len])
+}
+
+/// [`support_margin`] of a point `c` for a convex hull, counter-clockwise.
+pub fn margin_to_hull(c: &Vector2<f64>, hull: &[Vector2<f64>]) -> f64 {
     match hull.len() {
         0 => f64::NEG_INFINITY,
         1 => -(c - hull[0]).norm(),
-        2 => -segment_distance(&c, &hull[0], &hull[1]),
+        2 => -segment_distance(c, &hull[0], &hull[1]),
         _ => {
             // counter-clockwise hull: inside is left of every edge
             let mut inside = f64::INFINITY;
@@ -71,7 +76,7 @@ pub fn support_margin(com: &Vector3<f64>, contacts: &[Vector3<f64>]) -> f64 {
                 let left = edge.perp(&(c - a)) / edge.norm();
                 inside = inside.min(left);
                 if left < 0.0 {
-                    outside = outside.max(segment_distance(&c, a, &b));
+                    outside = outside.max(segment_distance(c, a, &b));
                 }
             }
             if inside >= 0.0 { inside } else { -outside }
@@ -92,31 +97,47 @@ fn segment_distance(p: &Vector2<f64>, a: &Vector2<f64>, b: &Vector2<f64>) -> f64
 /// The convex hull, counter-clockwise (Andrew's monotone chain); collinear
 /// and repeated points dropped.
 pub fn convex_hull(mut points: Vec<Vector2<f64>>) -> Vec<Vector2<f64>> {
-    points.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
-    points.dedup();
-    if points.len() < 3 {
-        return points;
+    let mut hull = vec![Vector2::zeros(); 2 * points.len() + 1];
+    let len = convex_hull_in(&mut points, &mut hull);
+    hull.truncate(len);
+    hull
+}
+
+/// The convex hull of `points` (reordered) into `hull`, which must hold
+/// `2 points.len() + 1`; returns its length. Allocates nothing.
+pub fn convex_hull_in(points: &mut [Vector2<f64>], hull: &mut [Vector2<f64>]) -> usize {
+    points.sort_unstable_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
+    let mut m = 0;
+    for i in 0..points.len() {
+        if m == 0 || points[i] != points[m - 1] {
+            points[m] = points[i];
+            m += 1;
+        }
+    }
+    let points = &points[..m];
+    if m < 3 {
+        hull[..m].copy_from_slice(points);
+        return m;
     }
     let cross = |o: &Vector2<f64>, a: &Vector2<f64>, b: &Vector2<f64>| (a - o).perp(&(b - o));
-    let mut hull: Vec<Vector2<f64>> = Vec::with_capacity(2 * points.len());
+    let mut len = 0;
     for pass in 0..2 {
-        let start = hull.len();
-        let ordered: Box<dyn Iterator<Item = &Vector2<f64>>> = if pass == 0 {
-            Box::new(points.iter())
-        } else {
-            Box::new(points.iter().rev())
-        };
-        for p in ordered {
-            while hull.len() >= start + 2
-                && cross(&hull[hull.len() - 2], &hull[hull.len() - 1], p) <= 0.0
-            {
-                hull.pop();
+        let start = len;
+        for i in 0..m {
+            let p = if pass == 0 {
+                points[i]
+            } else {
+                points[m - 1 - i]
+            };
+            while len >= start + 2 && cross(&hull[len - 2], &hull[len - 1], &p) <= 0.0 {
+                len -= 1;
             }
-            hull.push(*p);
+            hull[len] = p;
+            len += 1;
         }
-        hull.pop();
+        len -= 1;
     }
-    hull
+    len
 }
 
 /// Normal loads that hold the robot's weight `weight` \[N\] on `contacts`
@@ -129,37 +150,56 @@ pub fn loads(com: &Vector3<f64>, contacts: &[Vector3<f64>], weight: f64) -> Opti
     if contacts.is_empty() || support_margin(com, contacts) < 0.0 {
         return None;
     }
+    let mut f = vec![0.0; contacts.len()];
+    if least_norm_loads(com, contacts, weight, &mut f) {
+        return Some(f);
+    }
+    let target = Vector3::new(weight, weight * com.x, weight * com.y);
+    Some(nonnegative_least_squares(contacts, &target))
+}
+
+/// The least-norm loads of [`loads`] into `f` (one per contact, at most
+/// 128), dropping the most negative until none is; `false` where the set
+/// left is on one line and cannot balance both moments. Allocates nothing.
+pub fn least_norm_loads(
+    com: &Vector3<f64>,
+    contacts: &[Vector3<f64>],
+    weight: f64,
+    f: &mut [f64],
+) -> bool {
     let target = Vector3::new(weight, weight * com.x, weight * com.y);
     let row = |p: &Vector3<f64>| Vector3::new(1.0, p.x, p.y);
-    // the least-norm loads over a shrinking set: drop the most negative
-    let mut free: Vec<bool> = vec![true; contacts.len()];
-    for _ in 0..contacts.len() {
+    let mut free = [false; 128];
+    let m = contacts.len().min(free.len());
+    free[..m].fill(true);
+    for _ in 0..m {
         let mut gram = nalgebra::Matrix3::<f64>::zeros();
-        for (p, _) in contacts.iter().zip(&free).filter(|(_, f)| **f) {
+        for (p, _) in contacts[..m].iter().zip(&free).filter(|(_, f)| **f) {
             gram += row(p) * row(p).transpose();
         }
-        // a free set on one line cannot balance both moments
         let Some(inverse) = gram
             .try_inverse()
             .filter(|i| i.iter().all(|x| x.is_finite()))
         else {
-            break;
+            return false;
         };
         let lambda = inverse * target;
-        let f: Vec<f64> = contacts
-            .iter()
-            .zip(&free)
-            .map(|(p, &on)| if on { row(p).dot(&lambda) } else { 0.0 })
-            .collect();
-        let least = (0..f.len())
+        for i in 0..m {
+            f[i] = if free[i] {
+                row(&contacts[i]).dot(&lambda)
+            } else {
+                0.0
+            };
+        }
+        match (0..m)
             .filter(|&i| free[i])
-            .min_by(|&i, &j| f[i].total_cmp(&f[j]));
-        match least {
+            .min_by(|&i, &j| f[i].total_cmp(&f[j]))
+        {
             Some(i) if f[i] < 0.0 => free[i] = false,
-            _ => return Some(f),
+            _ => return true,
         }
     }
-    Some(nonnegative_least_squares(contacts, &target))
+    false
 }
 
 /// Loads `f >= 0` with `sum f_i [1, x_i, y_i] = target` (Lawson and

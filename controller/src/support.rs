@@ -1,0 +1,108 @@
+//! The support the scheme relies on (not in the paper, which leaves "avoid
+//! falling considering the statics" to future work): from the generated
+//! statics, how far the centre of mass lies inside the support of the wheels
+//! the scheme rests, and the least load one of their pairs carries. A
+//! prediction from the controller's own model; the plant's loads may differ.
+
+use crate::messages::{Measurement, Phase, Status};
+use crate::model::{Model, Workspace};
+use kinematics::{RobotKinematics, State, statics};
+use nalgebra::{Vector2, Vector3};
+
+/// Gravity \[m/s^2\].
+const GRAVITY: f64 = 9.81;
+
+/// Scratch of the support computation, sized once from the robot.
+#[derive(Clone)]
+pub(crate) struct SupportScratch<const N: usize> {
+    contacts: [[Vector3<f64>; 2]; N],
+    points: [[Vector2<f64>; 2]; N],
+    hull: [[Vector2<f64>; 5]; N],
+    loads: [[f64; 2]; N],
+    wheels: [usize; N],
+}
+
+impl<const N: usize> SupportScratch<N> {
+    pub fn new() -> Self {
+        SupportScratch {
+            contacts: [[Vector3::zeros(); 2]; N],
+            points: [[Vector2::zeros(); 2]; N],
+            hull: [[Vector2::zeros(); 5]; N],
+            loads: [[0.0; 2]; N],
+            wheels: [0; N],
+        }
+    }
+}
+
+impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>
+    Model<R, N, NJ, MC>
+{
+    /// The support margin \[m\] and the least load on a rested wheel pair
+    /// \[N\] (rigid-body loads) for the wheels `status` rests, with the
+    /// joints of `m`; `None` in the head adaptive motion, whose head is on
+    /// neither plane, and where the loads are undetermined.
+    pub fn support(
+        &self,
+        ws: &mut Workspace<N, NJ, MC>,
+        scratch: &mut SupportScratch<N>,
+        m: &Measurement<NJ>,
+        status: &Status,
+    ) -> (Option<f64>, Option<f64>) {
+        let (head_plane, on_front): (_, fn(&Status, usize) -> bool) = match status.phase {
+            Phase::HeadAdaptive => return (None, None),
+            Phase::Approach => (&self.rear, |_, _| false),
+            Phase::OnFront => (&self.front, |_, _| true),
+            Phase::Straddle => (&self.front, |s, k| k <= s.i_fe),
+        };
+        let w_h = Self::head_pose(head_plane, m);
+        let plane = if status.phase == Phase::Approach {
+            ([0.0; 3], [0.0; 3])
+        } else {
+            (self.terrain.p_front, self.terrain.theta_front)
+        };
+        let state = State {
+            w_h,
+            psi: m.psi,
+            p_front: plane.0,
+            theta_front: plane.1,
+            redundancy: self.params.redundancy(),
+            w_r: [0.0; 3],
+        };
+        self.robot.evaluate_statics(&state, &mut ws.statics);
+        let g = self.geometry();
+        let st = &ws.statics;
+        let mut count = 0;
+        for k in (1..=N).filter(|&k| status.rests_wheel(k)) {
+            let normal = if on_front(status, k) {
+                self.front.normal()
+            } else {
+                Vector3::z()
+            };
+            let centre: Vector3<f64> = st.wheels.column(k - 1).into_owned();
+            let half = st.axles.column(k - 1) * (g.wheel_track / 2.0);
+            scratch.contacts[count] =
+                [centre + half, centre - half].map(|w| w - normal * g.wheel_radius);
+            scratch.wheels[count] = k;
+            count += 1;
+        }
+        let contacts = &scratch.contacts[..count];
+        for (p, c) in scratch.points.iter_mut().zip(contacts) {
+            *p = c.map(|c| c.xy());
+        }
+        let com: Vector3<f64> = st.com;
+        let points = scratch.points[..count].as_flattened_mut();
+        let len = statics::convex_hull_in(points, scratch.hull.as_flattened_mut());
+        let margin = statics::margin_to_hull(&com.xy(), &scratch.hull.as_flattened()[..len]);
+        let weight = g.total_mass() * GRAVITY;
+        let flat = contacts.as_flattened();
+        let loads = scratch.loads[..count].as_flattened_mut();
+        let least =
+            (margin >= 0.0 && statics::least_norm_loads(&com, flat, weight, loads)).then(|| {
+                scratch.loads[..count]
+                    .iter()
+                    .map(|f| f[0] + f[1])
+                    .fold(f64::INFINITY, f64::min)
+            });
+        (Some(margin), least)
+    }
+}
