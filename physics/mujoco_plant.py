@@ -29,6 +29,9 @@ import time
 import mujoco
 import numpy as np
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "examples", "python"))
+from snake_client import ControllerError, SnakeController  # noqa: E402
+
 
 @dataclasses.dataclass
 class PhysicalDefaults:
@@ -305,33 +308,6 @@ class Plant:
         }
 
 
-class Controller:
-    """`snakecross serve SCENARIO` as a child process, one line each way."""
-
-    def __init__(self, snakecross, scenario):
-        self.proc = subprocess.Popen(
-            [snakecross, "serve", scenario],
-            stdin=subprocess.PIPE,
-            stdout=subprocess.PIPE,
-            stderr=subprocess.DEVNULL,
-            text=True,
-            bufsize=1,
-        )
-
-    def step(self, t, m):
-        e1 = [m["head_frame"][0], m["head_frame"][3], m["head_frame"][6]]
-        line = json.dumps(
-            {"t": t, "head_position": m["head_position"], "head_axis": e1, "psi": m["psi"]}
-        )
-        self.proc.stdin.write(line + "\n")
-        self.proc.stdin.flush()
-        return json.loads(self.proc.stdout.readline())
-
-    def close(self):
-        self.proc.stdin.close()
-        self.proc.wait()
-
-
 class Sensors:
     """What the controller sees: the scenario's measurement noise on the truth."""
 
@@ -371,7 +347,7 @@ def run(args):
         with open(os.path.join(out, "model.xml"), "w") as f:
             f.write(build_mjcf(desc, phys))
     plant.advance(np.zeros(len(plant.joint_q)), phys.settle_time)
-    controller = Controller(args.snakecross, args.scenario)
+    controller = SnakeController(args.scenario, args.snakecross)
     sensors = Sensors(desc["faults"])
     dt = desc["dt"]
     cycles = round(duration / dt)
@@ -382,19 +358,23 @@ def run(args):
         for cycle in range(cycles):
             t = round(cycle * dt, 9)
             truth = plant.measurement()
-            reply = controller.step(t, sensors.seen(truth))
-            if "error" in reply:
-                rates = [0.0] * len(plant.joint_q)
-                status = None
-            else:
+            seen = sensors.seen(truth)
+            e1 = [seen["head_frame"][0], seen["head_frame"][3], seen["head_frame"][6]]
+            error = None
+            try:
+                reply = controller.step(t, seen["head_position"], e1, seen["psi"])
                 rates, status = reply["psi_dot"], reply["status"]
+            except ControllerError as refused:
+                # a refused measurement: the joints are held for the cycle
+                rates, status = [0.0] * len(plant.joint_q), None
+                error = {"kind": refused.kind, "code": refused.code, "message": refused.message}
             state = plant.advance(rates, dt)
             row = {"t": t, "measurement": truth, "command": rates, "status": status, "plant": state}
-            if status is None:
-                row["error"] = reply["error"]
+            if error is not None:
+                row["error"] = error
             record.write(json.dumps(row) + "\n")
             if args.progress and cycle % 100 == 0:
-                phase = status["phase"] if status else reply["error"]["code"]
+                phase = status["phase"] if status else error["code"]
                 print(f"  t = {t:6.1f} / {duration:.0f} s  {phase}", file=sys.stderr)
         record.write(json.dumps({"end": ended}) + "\n")
     os.replace(record_path + ".partial", record_path)

@@ -237,22 +237,25 @@ fn terrain_lines(
         }
     };
     let steps = 24;
+    // a line across the grid at fraction `u` of one axis, sampled along the other
+    let line = |u: f64, along_x: bool| -> Vec<(f64, f64, f64)> {
+        (0..=120)
+            .map(|k| k as f64 / 120.0)
+            .map(|v| {
+                let (x, y) = if along_x {
+                    (x0 + (x1 - x0) * v, y0 + (y1 - y0) * u)
+                } else {
+                    (x0 + (x1 - x0) * u, y0 + (y1 - y0) * v)
+                };
+                (x, surface(x, y), y)
+            })
+            .collect()
+    };
     let mut lines = Vec::new();
     for i in 0..=steps {
-        let y = y0 + (y1 - y0) * i as f64 / steps as f64;
-        lines.push(
-            (0..=120)
-                .map(|k| x0 + (x1 - x0) * k as f64 / 120.0)
-                .map(|x| (x, surface(x, y), y))
-                .collect(),
-        );
-        let x = x0 + (x1 - x0) * i as f64 / steps as f64;
-        lines.push(
-            (0..=120)
-                .map(|k| y0 + (y1 - y0) * k as f64 / 120.0)
-                .map(|y| (x, surface(x, y), y))
-                .collect(),
-        );
+        let u = i as f64 / steps as f64;
+        lines.push(line(u, true));
+        lines.push(line(u, false));
     }
     lines
 }
