@@ -236,6 +236,21 @@ class Plant:
         mujoco.mj_forward(self.model, self.data)
         self.force = np.zeros(6)
 
+    def diverged(self):
+        """Why the simulated state cannot be the robot's any more, or None:
+        not finite, or a body far from the terrain or moving at speeds no
+        servo or fall can give it (MuJoCo's integration blew up)."""
+        d = self.data
+        if not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
+            return "the state is not finite"
+        height = float(np.max(np.abs(d.xpos[1:, 2])))
+        if height > 3.0:
+            return f"a body is {height:.1f} m from the ground"
+        speed = float(np.max(np.abs(d.qvel)))
+        if speed > 100.0:
+            return f"a joint or the root moves at {speed:.0f} (m or rad)/s"
+        return None
+
     def measurement(self):
         d = self.data
         frame = d.xmat[self.head].reshape(3, 3)
@@ -354,8 +369,10 @@ def run(args):
     started = time.time()
     record_path = os.path.join(out, "physics.jsonl")
     ended = "complete"
+    done = 0
     with open(record_path + ".partial", "w") as record:
         for cycle in range(cycles):
+            done = cycle + 1
             t = round(cycle * dt, 9)
             truth = plant.measurement()
             seen = sensors.seen(truth)
@@ -373,6 +390,10 @@ def run(args):
             if error is not None:
                 row["error"] = error
             record.write(json.dumps(row) + "\n")
+            diverged = plant.diverged()
+            if diverged:
+                ended = f"diverged at t = {t:.1f} s: {diverged}"
+                break
             if args.progress and cycle % 100 == 0:
                 phase = status["phase"] if status else error["code"]
                 print(f"  t = {t:6.1f} / {duration:.0f} s  {phase}", file=sys.stderr)
@@ -380,7 +401,7 @@ def run(args):
     os.replace(record_path + ".partial", record_path)
     controller.close()
     print(
-        f"{cycles} cycles in {time.time() - started:.1f} s wall; record in {record_path}",
+        f"{done} cycles in {time.time() - started:.1f} s wall ({ended}); record in {record_path}",
         file=sys.stderr,
     )
     return out, record_path

@@ -33,7 +33,11 @@ pub fn run(root: &Path, scenario: &Path, record: &Path, out: Option<PathBuf>) ->
         rec.rows.len(),
         rec.ended
     );
-    let mut summary = metrics.summary(&sc.setup.geometry);
+    let mut summary = String::new();
+    if rec.ended != "complete" {
+        summary += &format!("the plant's run ended early: {}\n", rec.ended);
+    }
+    summary += &metrics.summary(&sc.setup.geometry);
     if !rec.refused.is_empty() {
         let (t, why) = &rec.refused[0];
         summary += &format!(
