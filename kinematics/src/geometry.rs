@@ -82,7 +82,8 @@ impl Geometry {
             ));
         }
         let n = raw.wheels as usize;
-        let (key, links) = link_lengths(raw.link_length, raw.link_lengths, n);
+        let keys = ["link_length", "link_lengths"];
+        let (key, links) = per_link(raw.link_length, raw.link_lengths, 2 * n, keys, None);
         let links = links.map_err(|r| err(key, r))?;
         positive(raw.wheel_radius).map_err(|r| err("wheel_radius", r))?;
         positive(raw.joint_limit).map_err(|r| err("joint_limit", r))?;
@@ -112,7 +113,9 @@ impl Geometry {
                 ),
             ));
         }
-        let (key, masses) = link_masses(raw.link_mass, raw.link_masses, &links);
+        let scaled = links.iter().map(|l| l * LINK_MASS_PER_LENGTH).collect();
+        let keys = ["link_mass", "link_masses"];
+        let (key, masses) = per_link(raw.link_mass, raw.link_masses, 2 * n, keys, Some(scaled));
         let link_masses = masses.map_err(|r| err(key, r))?;
         let wheel_mass = raw.wheel_mass.unwrap_or(DEFAULT_WHEEL_MASS);
         positive(wheel_mass).map_err(|r| err("wheel_mass", r))?;
@@ -164,73 +167,46 @@ fn check_name(name: &str) -> Result<(), String> {
     }
 }
 
-/// The `2n` link lengths from exactly one of `link_length` and
-/// `link_lengths`, or the key at fault and why.
-fn link_lengths(
+/// Values per link from at most one of `one` (every link alike, key
+/// `keys[0]`) and `each` (one per link, head first, key `keys[1]`), all
+/// finite and positive; `default` where neither is given (`None`: one is
+/// required). Returns the key at fault with the reason, or the values.
+fn per_link(
     one: Option<f64>,
     each: Option<Vec<f64>>,
-    n: usize,
+    links: usize,
+    keys: [&'static str; 2],
+    default: Option<Vec<f64>>,
 ) -> (&'static str, Result<Vec<f64>, String>) {
+    let [key_one, key_each] = keys;
     match (one, each) {
         (Some(_), Some(_)) => (
-            "link_length",
-            Err("give either `link_length` or `link_lengths`, not both".into()),
+            key_one,
+            Err(format!("give either `{key_one}` or `{key_each}`, not both")),
         ),
-        (None, None) => (
-            "link_lengths",
+        (None, None) => match default {
+            Some(values) => (key_each, Ok(values)),
+            None => (
+                key_each,
+                Err(format!(
+                    "missing: give `{key_each}` ({links} values) or `{key_one}`"
+                )),
+            ),
+        },
+        (Some(v), None) => (key_one, positive(v).map(|()| vec![v; links])),
+        (None, Some(vs)) if vs.len() != links => (
+            key_each,
             Err(format!(
-                "missing: give `link_lengths` ({} values) or `link_length`",
-                2 * n
+                "expected {links} values (one per link, 2n = {links}), found {}",
+                vs.len()
             )),
         ),
-        (Some(l), None) => ("link_length", positive(l).map(|()| vec![l; 2 * n])),
-        (None, Some(ls)) if ls.len() != 2 * n => (
-            "link_lengths",
-            Err(format!(
-                "expected {} values (2n links for wheels = {n}), found {}",
-                2 * n,
-                ls.len()
-            )),
-        ),
-        (None, Some(ls)) => {
-            let bad = ls
+        (None, Some(vs)) => {
+            let bad = vs
                 .iter()
                 .enumerate()
-                .find_map(|(i, &l)| positive(l).err().map(|r| format!("link {}: {r}", i + 1)));
-            ("link_lengths", bad.map_or(Ok(ls), Err))
-        }
-    }
-}
-
-/// The link masses from at most one of `link_mass` and `link_masses`, or
-/// the default that scales with length; or the key at fault and why.
-fn link_masses(
-    one: Option<f64>,
-    each: Option<Vec<f64>>,
-    lengths: &[f64],
-) -> (&'static str, Result<Vec<f64>, String>) {
-    let default = || lengths.iter().map(|l| l * LINK_MASS_PER_LENGTH).collect();
-    match (one, each) {
-        (Some(_), Some(_)) => (
-            "link_mass",
-            Err("give either `link_mass` or `link_masses`, not both".into()),
-        ),
-        (None, None) => ("link_masses", Ok(default())),
-        (Some(m), None) => ("link_mass", positive(m).map(|()| vec![m; lengths.len()])),
-        (None, Some(ms)) if ms.len() != lengths.len() => (
-            "link_masses",
-            Err(format!(
-                "expected {} values (one per link), found {}",
-                lengths.len(),
-                ms.len()
-            )),
-        ),
-        (None, Some(ms)) => {
-            let bad = ms
-                .iter()
-                .enumerate()
-                .find_map(|(i, &m)| positive(m).err().map(|r| format!("link {}: {r}", i + 1)));
-            ("link_masses", bad.map_or(Ok(ms), Err))
+                .find_map(|(i, &v)| positive(v).err().map(|r| format!("link {}: {r}", i + 1)));
+            (key_each, bad.map_or(Ok(vs), Err))
         }
     }
 }
