@@ -16,21 +16,24 @@ const NOISE_SEQUENCES: u64 = 16;
 type CounterMeasures = fn(Params) -> Params;
 
 fn no_counter_measures(p: Params) -> Params {
-    p
+    Params {
+        head_feedback: 0.0,
+        ..p
+    }
 }
 
 /// The joint-angle observer alone.
 fn observer(p: Params) -> Params {
     Params {
         joint_filter: Params::with_noise_counter_measures(p).joint_filter,
-        ..p
+        ..no_counter_measures(p)
     }
 }
 
 /// The observer, its warm-up and the pitch-hold deadband: all but the head feedback.
 fn held(p: Params) -> Params {
     Params {
-        head_feedback: p.head_feedback,
+        head_feedback: 0.0,
         ..Params::with_noise_counter_measures(p)
     }
 }
