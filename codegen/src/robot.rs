@@ -304,38 +304,55 @@ fn configuration_functions(
     Ok(())
 }
 
-/// The head adaptive motion's function; returns its name.
-fn head_function(g: &Geometry, sizes: &Sizes, out: &mut Functions) -> Result<Ident, GenerateError> {
-    let Sizes { n, nj, .. } = sizes;
-    let n_h = g.head_adaptive_wheels;
-    let head_name = format!("head_nh{n_h}");
-    let (body, counts) = trace_function(
-        &head_name,
-        g,
-        |s| head_bundle(g, n_h, s, &ForwardAd),
-        head_stores,
-    )?;
-    let hf = ident(&head_name);
-    let hdoc1 = format!(
-        " Head adaptive motion with n_h = {n_h}: r_h, J_h (joints 1..={}), wheel heights, V and its gradient.",
-        2 * n_h
-    );
-    let hdoc2 = counts_doc(&counts);
+/// A function that fills a whole `Out` (cleared first) from the traced
+/// `body`, documented by `doc`, into `out`; returns its name.
+fn whole_output_function(
+    name: String,
+    doc: &str,
+    out_type: TokenStream,
+    (body, counts): (TokenStream, OpCounts),
+    sizes: &Sizes,
+    out: &mut Functions,
+) -> Ident {
+    let nj = &sizes.nj;
+    let f = ident(&name);
+    let doc2 = counts_doc(&counts);
     out.items.extend(quote! {
-        #[doc = #hdoc1]
+        #[doc = #doc]
         #[doc = ""]
-        #[doc = #hdoc2]
-        pub fn #hf(s: &State<#nj>, out: &mut HeadBundle<#n, #nj>) {
-            *out = HeadBundle::default();
+        #[doc = #doc2]
+        pub fn #f(s: &State<#nj>, out: &mut #out_type) {
+            *out = Default::default();
             #body
         }
     });
     out.reports.push(FunctionReport {
-        name: head_name,
+        name,
         counts,
         lines: 0,
     });
-    Ok(hf)
+    f
+}
+
+/// The head adaptive motion's function; returns its name.
+fn head_function(g: &Geometry, sizes: &Sizes, out: &mut Functions) -> Result<Ident, GenerateError> {
+    let Sizes { n, nj, .. } = sizes;
+    let n_h = g.head_adaptive_wheels;
+    let name = format!("head_nh{n_h}");
+    let traced = trace_function(
+        &name,
+        g,
+        |s| head_bundle(g, n_h, s, &ForwardAd),
+        head_stores,
+    )?;
+    let doc = format!(
+        " Head adaptive motion with n_h = {n_h}: r_h, J_h (joints 1..={}), wheel heights, V and its gradient.",
+        2 * n_h
+    );
+    let out_type = quote!(HeadBundle<#n, #nj>);
+    Ok(whole_output_function(
+        name, &doc, out_type, traced, sizes, out,
+    ))
 }
 
 /// The statics' function (centre of mass and its Jacobian, wheel centres
@@ -347,30 +364,17 @@ fn statics_function(
 ) -> Result<Ident, GenerateError> {
     let Sizes { n, nj, .. } = sizes;
     let name = "statics".to_string();
-    let (body, counts) = trace_function(
+    let traced = trace_function(
         &name,
         g,
         |s| statics(g, s, &ForwardAd),
         |st| statics_stores(st, g.wheels),
     )?;
-    let f = ident(&name);
-    let doc1 = " Statics: the centre of mass with its Jacobian in [w_h, psi] (the head on the plane of p_front, theta_front), every axle centre and axle.";
-    let doc2 = counts_doc(&counts);
-    out.items.extend(quote! {
-        #[doc = #doc1]
-        #[doc = ""]
-        #[doc = #doc2]
-        pub fn #f(s: &State<#nj>, out: &mut Statics<#n, #nj>) {
-            *out = Statics::default();
-            #body
-        }
-    });
-    out.reports.push(FunctionReport {
-        name,
-        counts,
-        lines: 0,
-    });
-    Ok(f)
+    let doc = " Statics: the centre of mass with its Jacobian in [w_h, psi] (the head on the plane of p_front, theta_front), every axle centre and axle.";
+    let out_type = quote!(Statics<#n, #nj>);
+    Ok(whole_output_function(
+        name, doc, out_type, traced, sizes, out,
+    ))
 }
 
 /// The module's constants, its geometry, its type and the `RobotKinematics` impl.

@@ -2329,7 +2329,7 @@ pub fn flat(s: &State<9>, out: &mut Bundle<5, 5>) {
 ///
 /// Operations: 1229 traced, 541 after simplification, 271 live; 49 shared values, 18 stores.
 pub fn head_nh2(s: &State<9>, out: &mut HeadBundle<5, 9>) {
-    *out = HeadBundle::default();
+    *out = Default::default();
     let v27 = s.theta_front[2].sin();
     let v28 = s.theta_front[2].cos();
     let v30 = s.theta_front[1].sin();
@@ -2432,7 +2432,7 @@ pub fn head_nh2(s: &State<9>, out: &mut HeadBundle<5, 9>) {
 ///
 /// Operations: 8695 traced, 2694 after simplification, 1995 live; 477 shared values, 69 stores.
 pub fn statics(s: &State<9>, out: &mut Statics<5, 9>) {
-    *out = Statics::default();
+    *out = Default::default();
     let v27 = s.theta_front[2].sin();
     let v28 = s.theta_front[2].cos();
     let v30 = s.theta_front[1].sin();

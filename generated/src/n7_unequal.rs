@@ -5922,7 +5922,7 @@ pub fn flat(s: &State<13>, out: &mut Bundle<7, 7>) {
 ///
 /// Operations: 3185 traced, 1035 after simplification, 549 live; 107 shared values, 27 stores.
 pub fn head_nh3(s: &State<13>, out: &mut HeadBundle<7, 13>) {
-    *out = HeadBundle::default();
+    *out = Default::default();
     let v31 = s.theta_front[2].sin();
     let v32 = s.theta_front[2].cos();
     let v34 = s.theta_front[1].sin();
@@ -6109,7 +6109,7 @@ pub fn head_nh3(s: &State<13>, out: &mut HeadBundle<7, 13>) {
 ///
 /// Operations: 15777 traced, 4878 after simplification, 3705 live; 909 shared values, 93 stores.
 pub fn statics(s: &State<13>, out: &mut Statics<7, 13>) {
-    *out = Statics::default();
+    *out = Default::default();
     let v31 = s.theta_front[2].sin();
     let v32 = s.theta_front[2].cos();
     let v34 = s.theta_front[1].sin();

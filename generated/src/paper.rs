@@ -9414,7 +9414,7 @@ pub fn flat(s: &State<17>, out: &mut Bundle<9, 7>) {
 ///
 /// Operations: 3185 traced, 1035 after simplification, 549 live; 107 shared values, 27 stores.
 pub fn head_nh3(s: &State<17>, out: &mut HeadBundle<9, 17>) {
-    *out = HeadBundle::default();
+    *out = Default::default();
     let v35 = s.theta_front[2].sin();
     let v36 = s.theta_front[2].cos();
     let v38 = s.theta_front[1].sin();
@@ -9613,7 +9613,7 @@ pub fn head_nh3(s: &State<17>, out: &mut HeadBundle<9, 17>) {
 ///
 /// Operations: 29767 traced, 7716 after simplification, 5973 live; 1449 shared values, 117 stores.
 pub fn statics(s: &State<17>, out: &mut Statics<9, 17>) {
-    *out = Statics::default();
+    *out = Default::default();
     let v35 = s.theta_front[2].sin();
     let v36 = s.theta_front[2].cos();
     let v38 = s.theta_front[1].sin();
