@@ -9,9 +9,6 @@ use crate::model::{Model, Workspace};
 use kinematics::{RobotKinematics, State, statics};
 use nalgebra::{Vector2, Vector3};
 
-/// Gravity \[m/s^2\].
-const GRAVITY: f64 = 9.81;
-
 /// Scratch of the support computation, sized once from the robot.
 #[derive(Clone)]
 pub(crate) struct SupportScratch<const N: usize> {
@@ -19,7 +16,6 @@ pub(crate) struct SupportScratch<const N: usize> {
     points: [[Vector2<f64>; 2]; N],
     hull: [[Vector2<f64>; 5]; N],
     loads: [[f64; 2]; N],
-    wheels: [usize; N],
 }
 
 impl<const N: usize> SupportScratch<N> {
@@ -29,7 +25,6 @@ impl<const N: usize> SupportScratch<N> {
             points: [[Vector2::zeros(); 2]; N],
             hull: [[Vector2::zeros(); 5]; N],
             loads: [[0.0; 2]; N],
-            wheels: [0; N],
         }
     }
 }
@@ -79,10 +74,8 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
                 Vector3::z()
             };
             let centre: Vector3<f64> = st.wheels.column(k - 1).into_owned();
-            let half = st.axles.column(k - 1) * (g.wheel_track / 2.0);
-            scratch.contacts[count] =
-                [centre + half, centre - half].map(|w| w - normal * g.wheel_radius);
-            scratch.wheels[count] = k;
+            let axle: Vector3<f64> = st.axles.column(k - 1).into_owned();
+            scratch.contacts[count] = statics::pair_contacts(g, &centre, &axle, |_| normal);
             count += 1;
         }
         let contacts = &scratch.contacts[..count];
@@ -93,7 +86,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         let points = scratch.points[..count].as_flattened_mut();
         let len = statics::convex_hull_in(points, scratch.hull.as_flattened_mut());
         let margin = statics::margin_to_hull(&com.xy(), &scratch.hull.as_flattened()[..len]);
-        let weight = g.total_mass() * GRAVITY;
+        let weight = g.weight();
         let flat = contacts.as_flattened();
         let loads = scratch.loads[..count].as_flattened_mut();
         let least =

@@ -211,10 +211,18 @@ fn per_link(
     }
 }
 
-/// Total mass of the robot \[kg\].
+/// Gravity \[m/s^2\], along -z of the world (the rear plane is z = 0).
+pub const GRAVITY: f64 = 9.81;
+
 impl Geometry {
+    /// Total mass of the robot \[kg\].
     pub fn total_mass(&self) -> f64 {
         self.link_masses.iter().sum::<f64>() + 2.0 * self.wheel_mass * self.wheels as f64
+    }
+
+    /// The robot's weight \[N\].
+    pub fn weight(&self) -> f64 {
+        self.total_mass() * GRAVITY
     }
 }
 

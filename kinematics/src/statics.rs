@@ -45,9 +45,22 @@ pub fn wheel_contacts(
     body: &Body<f64>,
     k: usize,
 ) -> [Vector3<f64>; 2] {
-    let centre = body.wheel(k);
-    let half = body.axle(k) * (g.wheel_track / 2.0);
-    [centre + half, centre - half].map(|w| w - surface_normal(front, &w) * g.wheel_radius)
+    pair_contacts(g, body.wheel(k), &body.axle(k), |w| {
+        surface_normal(front, w)
+    })
+}
+
+/// The contact points of the wheel pair on the axle through `centre` along
+/// `axle`, left then right: each wheel's centre, half the track either side,
+/// less `r_w` along the normal `normal_at` gives for it.
+pub fn pair_contacts(
+    g: &Geometry,
+    centre: &Vector3<f64>,
+    axle: &Vector3<f64>,
+    normal_at: impl Fn(&Vector3<f64>) -> Vector3<f64>,
+) -> [Vector3<f64>; 2] {
+    let half = axle * (g.wheel_track / 2.0);
+    [centre + half, centre - half].map(|w| w - normal_at(&w) * g.wheel_radius)
 }
 
 /// How far the centre of mass's vertical projection lies inside the convex

@@ -5,7 +5,7 @@ use super::run::write_summary_and_plots;
 use anyhow::Result;
 use kinematics::frames::FrontPlane;
 use snakecross::sim::log::LogWriter;
-use snakecross::sim::metrics::measure;
+use snakecross::sim::metrics::{measure, settle_time};
 use snakecross::sim::scenario::Scenario;
 use std::path::{Path, PathBuf};
 
@@ -23,8 +23,7 @@ pub fn run(root: &Path, scenario: &Path, record: &Path, out: Option<PathBuf>) ->
     log.finish(&rec.ended)?;
     let t = &sc.setup.terrain;
     let front = FrontPlane::new(t.p_front, t.theta_front);
-    let p = &sc.setup.params;
-    let settle = p.interpolation_time + 3.0 / p.k_c.iter().fold(f64::INFINITY, |a, &k| a.min(k));
+    let settle = settle_time(&sc.setup.params);
     let metrics = measure(&sc.setup.geometry, &front, &rec.rows, settle);
     println!(
         "record of {} ({}): {} cycles, {}",

@@ -3,7 +3,7 @@
 //! 3-D body model, not taken from the controller's own status.
 
 use super::log::Row;
-use super::plant::min_clearance;
+use super::plant::{LOAD_THRESHOLD, min_clearance};
 use controller::Phase;
 use controller::target::angle_error;
 use kinematics::Geometry;
@@ -80,9 +80,6 @@ pub struct Metrics {
     pub housing_links: Vec<usize>,
 }
 
-/// A wheel pressing harder than this is loaded \[N\].
-pub const LOAD_THRESHOLD: f64 = 0.05;
-
 /// A wheel this far above the terrain does not bear load \[m\].
 const OFF_THE_GROUND: f64 = 0.002;
 
@@ -91,6 +88,12 @@ pub fn body_of(g: &Geometry, row: &Row) -> Body<f64> {
     let m = &row.measurement;
     let r1 = Matrix3::from_row_slice(&m.head_frame);
     from_head(g, Vector3::from(m.head_position), r1, &m.psi)
+}
+
+/// How long after a switch the contact error counts as settled: the
+/// interpolation and three time constants of the slowest `K_c` gain \[s\].
+pub fn settle_time(p: &controller::Params) -> f64 {
+    p.interpolation_time + 3.0 / p.k_c.iter().fold(f64::INFINITY, |a, &k| a.min(k))
 }
 
 /// Recompute the run's figures from its rows.

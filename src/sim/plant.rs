@@ -67,8 +67,6 @@ pub struct StepReport {
 
 /// A wheel pressing harder than this bears load \[N\].
 pub const LOAD_THRESHOLD: f64 = 0.05;
-/// Gravity \[m/s^2\].
-pub const GRAVITY: f64 = 9.81;
 
 /// Which surface a point is over, and its height above it.
 pub fn surface_at(g: &Geometry, front: &FrontPlane<f64>, p: &Vector3<f64>) -> (Vector3<f64>, f64) {
@@ -246,7 +244,7 @@ impl Plant {
             .flat_map(|&k| statics::wheel_contacts(g, &self.front, body, k))
             .collect();
         let com = statics::centre_of_mass(g, body);
-        let f = statics::loads(&com, &points, g.total_mass() * GRAVITY)?;
+        let f = statics::loads(&com, &points, g.weight())?;
         let mut out = vec![0.0; 2 * g.wheels];
         for (i, &k) in wheels.iter().enumerate() {
             out[2 * k - 2] = f[2 * i];

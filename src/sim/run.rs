@@ -2,7 +2,7 @@
 
 use super::faults::{Faults, Noise};
 use super::log::{LogWriter, PlantState, Row, Sensed};
-use super::metrics::{Metrics, measure};
+use super::metrics::{Metrics, measure, settle_time};
 use super::plant::{Plant, min_clearance};
 use super::scenario::Scenario;
 use anyhow::{Context, Result};
@@ -176,9 +176,7 @@ impl RobotVisitor for Runner<'_> {
         if let Some(w) = writer {
             w.finish(&ended)?;
         }
-        let settle = params.interpolation_time
-            + 3.0 / params.k_c.iter().fold(f64::INFINITY, |a, &k| a.min(k));
-        let metrics = measure(g, &front, &rows, settle);
+        let metrics = measure(g, &front, &rows, settle_time(&params));
         Ok(RunResult {
             rows,
             metrics,
