@@ -96,8 +96,8 @@ pub fn generate_files(root: &Path, sources: &[String]) -> Result<Vec<RobotModule
         .collect()
 }
 
-/// The index of `modules`: one entry per generated robot.
-fn index(modules: &[RobotModule], sources: &[String]) -> Output {
+/// The index of `modules` under `root`: one entry per generated robot.
+fn index(root: &Path, modules: &[RobotModule], sources: &[String]) -> Output {
     let entries: Vec<IndexEntry> = modules
         .iter()
         .zip(sources)
@@ -108,7 +108,7 @@ fn index(modules: &[RobotModule], sources: &[String]) -> Output {
         })
         .collect();
     Output {
-        path: PathBuf::new(),
+        path: index_path(root),
         code: generate_index(&entries),
     }
 }
@@ -119,8 +119,7 @@ fn index(modules: &[RobotModule], sources: &[String]) -> Output {
 pub fn expected_tree(root: &Path) -> Result<(Vec<RobotModule>, Vec<Output>), TreeError> {
     let sources = robot_files(root)?;
     let modules = generate_files(root, &sources)?;
-    let mut index = index(&modules, &sources);
-    index.path = index_path(root);
+    let index = index(root, &modules, &sources);
     let mut out: Vec<Output> = modules
         .iter()
         .map(|m| Output {
