@@ -83,19 +83,20 @@ if __name__ == "__main__":
 
 
 class ShortCrossing(unittest.TestCase):
-    """The first 40 s of condition 1 in physics, through `snakecross serve`
-    and `snakecross report`: wheel 1 is carried onto the step with the
-    robot statically safe (no housing on the terrain, the centre of mass at
-    least 10 mm inside the support of the loaded wheels)."""
+    """The first 150 s of condition 2 in physics, through `snakecross serve`
+    and `snakecross report`: from rest 1 m before the edge the robot travels
+    to the step, lifts its head onto it and carries wheel 1 onto it, and it
+    stays statically safe throughout (no housing on the terrain, the centre
+    of mass at least 10 mm inside the support of the loaded wheels)."""
 
-    def test_condition1_lands_wheel_1_statically_safe(self):
+    def test_condition2_from_rest_lands_wheel_1_statically_safe(self):
         import subprocess
         import tempfile
 
         with tempfile.TemporaryDirectory() as out:
             subprocess.run(
-                [sys.executable, "physics/mujoco_plant.py", "scenarios/condition1.toml",
-                 "--duration", "40", "--out", out, "--snakecross", SNAKECROSS],
+                [sys.executable, "physics/mujoco_plant.py", "scenarios/condition2.toml",
+                 "--duration", "150", "--out", out, "--snakecross", SNAKECROSS],
                 check=True, capture_output=True, text=True,
             )
             summary = open(os.path.join(out, "summary.txt")).read()
@@ -103,8 +104,8 @@ class ShortCrossing(unittest.TestCase):
         self.assertNotIn("link housings on the terrain", summary)
         margin = float(summary.split("smallest support margin: ")[1].split(" mm")[0])
         self.assertGreaterEqual(margin, 10.0, summary)
-        # by 40 s the connection part has moved on: wheel 1 rests on the step (n_c = 4 from it)
+        # by 150 s wheel 1 rests on the step: the front-end wheel is a later one
         rows = [line.split(",") for line in log.splitlines()[1:] if not line.startswith("#")]
         header = log.splitlines()[0].split(",")
-        i_re = header.index("i_re")
-        self.assertEqual(rows[-1][i_re], "4")
+        i_fe = header.index("i_fe")
+        self.assertGreaterEqual(int(rows[-1][i_fe]), 2, summary)

@@ -29,15 +29,6 @@ struct SetupFile {
     robot: String,
     terrain: Terrain,
     controller: Params,
-    #[serde(default)]
-    initial: InitialWave,
-}
-
-/// The approach target continues the wave the initial pose lies on.
-#[derive(Default, Deserialize)]
-struct InitialWave {
-    #[serde(default)]
-    wave_phase: Option<f64>,
 }
 
 impl Setup {
@@ -46,11 +37,7 @@ impl Setup {
         let (file, text) = read_text(path)?;
         let raw: SetupFile =
             from_toml(&text, &file).map_err(|e| e.with_hint(hint(&text, Kind::Scenario)))?;
-        let params = Params {
-            approach_phase: raw.initial.wave_phase.unwrap_or(0.0),
-            ..raw.controller
-        };
-        Setup::new(&file, &text, root, raw.robot, raw.terrain, params)
+        Setup::new(&file, &text, root, raw.robot, raw.terrain, raw.controller)
     }
 
     /// Validate a scenario's controller part (`file` with `text`, for errors):

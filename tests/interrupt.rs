@@ -13,7 +13,7 @@ fn long_scenario(tag: &str) -> (PathBuf, PathBuf) {
     std::fs::create_dir_all(&dir).unwrap();
     let text = std::fs::read_to_string(root.join("scenarios/condition1.toml"))
         .unwrap()
-        .replace("duration = 200.0", "duration = 1e6");
+        .replace("duration = 320.0", "duration = 1e6");
     let file = dir.join("long.toml");
     std::fs::write(&file, text).unwrap();
     (file, dir.join("out"))

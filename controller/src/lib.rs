@@ -53,6 +53,7 @@
 //! With the `serde` feature, [`Status`], [`Phase`] and [`Terrain`] serialise
 //! and [`Params`] deserialises (as a scenario file's `[controller]` table).
 
+pub mod approach;
 pub mod error;
 mod head_adaptive;
 mod head_feedback;

@@ -37,11 +37,6 @@ pub struct Params {
     pub amplitude: f64,
     pub period: f64,
     pub theta_hd: f64,
-    /// Phase of the wave (46) at the start of the approach \[rad\]: the approach
-    /// target continues the path the body lies on. A scenario sets it from
-    /// its initial pose (`initial.wave_phase`), not from `[controller]`.
-    #[cfg_attr(feature = "serde", serde(skip))]
-    pub approach_phase: f64,
     /// Time over which a target is interpolated after a switch \[s\].
     pub interpolation_time: f64,
     /// Time over which `k_v` ramps up after a wheel joins the connection part \[s\]
@@ -108,7 +103,6 @@ impl Params {
             amplitude: 0.25,
             period: 90.0,
             theta_hd: std::f64::consts::PI,
-            approach_phase: 0.0,
             interpolation_time: 2.0,
             lift_ramp_time: 0.0,
             ham_start_distance: 0.02,
@@ -210,7 +204,6 @@ impl Params {
         for (name, v) in [
             ("eps_d", self.eps_d),
             ("theta_hd", self.theta_hd),
-            ("approach_phase", self.approach_phase),
             ("ham_start_distance", self.ham_start_distance),
         ] {
             if !v.is_finite() {

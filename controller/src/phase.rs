@@ -3,6 +3,7 @@
 //! the cycle, and returns either the command and the phase of the next
 //! cycle, or the phase that takes over in this cycle.
 
+use crate::approach::ApproachPath;
 use crate::error::ControlError;
 use crate::head_adaptive::HeadAdaptive;
 use crate::head_feedback::HeadFeedback;
@@ -64,17 +65,17 @@ impl PhaseState {
     }
 }
 
-/// Approach on the rear plane: the flat-plane law toward the edge, the head
-/// on the wave (46) continued along its initial heading.
+/// Approach on the rear plane: the flat-plane law, the head on the path
+/// to the edge ([`ApproachPath`]).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Approach {
-    /// Head pose and time of the first cycle (`None` before it).
-    start: Option<([f64; 3], f64)>,
+    /// The path and the time of the first cycle (`None` before it).
+    path: Option<(ApproachPath, f64)>,
 }
 
 impl Approach {
     pub fn new() -> Self {
-        Approach { start: None }
+        Approach { path: None }
     }
 }
 
@@ -96,7 +97,6 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
     fn approach(&mut self, st: Approach) -> Result<Step<NJ>, ControlError> {
         let (model, m) = (self.model, self.m);
         let w_h = Model::<R, N, NJ, MC>::head_pose(&model.rear, m);
-        let (w_h0, t0) = st.start.unwrap_or((w_h, m.t));
         let head = nalgebra::Vector3::from(m.head_position);
         if model.front.edge_distance(&head) <= model.params.ham_start_distance {
             // Wheel n_h rests from now on: its pose from the head through the planar chain.
@@ -111,24 +111,19 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
                 w_r,
             ))));
         }
-        let p = &model.params;
-        // the wave (46) continued along the initial heading: forward f, left (-f_y, f_x)
-        let (fx, fy) = (-w_h0[2].cos(), -w_h0[2].sin());
-        let tau = m.t - t0;
-        let w = 2.0 * std::f64::consts::PI / p.period;
-        let phase = p.approach_phase;
-        let lat = p.amplitude * ((phase + w * tau).sin() - phase.sin());
-        let lat_dot = p.amplitude * w * (phase + w * tau).cos();
-        let fwd = p.v_p * tau;
-        let w_hd = [
-            w_h0[0] + fx * fwd - fy * lat,
-            w_h0[1] + fy * fwd + fx * lat,
-            w_h0[2],
-        ];
-        let w_hd_dot = [fx * p.v_p - fy * lat_dot, fy * p.v_p + fx * lat_dot, 0.0];
-        let cmd = self.flat_law(model.rear, w_hd, w_hd_dot, Phase::Approach)?;
+        let (path, t0) = st.path.unwrap_or_else(|| {
+            let stop = model.params.ham_start_distance;
+            (
+                ApproachPath::new(w_h, &model.front, stop, model.geometry()),
+                m.t,
+            )
+        });
+        let v_p = model.params.v_p;
+        let point = path.at(v_p * (m.t - t0));
+        let w_hd_dot = point.per_metre.map(|r| r * v_p);
+        let cmd = self.flat_law(model.rear, point.pose, w_hd_dot, Phase::Approach)?;
         let next = Approach {
-            start: Some((w_h0, t0)),
+            path: Some((path, t0)),
         };
         Ok(Step::Command(cmd, PhaseState::Approach(next)))
     }

@@ -98,12 +98,20 @@ impl<T: Real> FrontPlane<T> {
     /// rear-plane side. Branch-free: the normal is the part of the projected
     /// front-plane x axis orthogonal to the projected edge direction.
     pub fn edge_distance(&self, p: &Vector3<T>) -> T {
+        let [nx, ny] = self.toward_front();
+        let (dx, dy) = (p.x - self.origin.x, p.y - self.origin.y);
+        -(nx * dx + ny * dy)
+    }
+
+    /// The horizontal unit vector normal to the edge's projection, pointing
+    /// from the rear plane onto the front plane (`d_e` decreases along it).
+    pub fn toward_front(&self) -> [T; 2] {
         let (ux, uy) = (self.rotation[(0, 1)], self.rotation[(1, 1)]);
         let (vx, vy) = (self.rotation[(0, 0)], self.rotation[(1, 0)]);
         let k = (vx * ux + vy * uy) / (ux * ux + uy * uy);
         let (nx, ny) = (vx - k * ux, vy - k * uy);
-        let (dx, dy) = (p.x - self.origin.x, p.y - self.origin.y);
-        -(nx * dx + ny * dy) / (nx * nx + ny * ny).sqrt()
+        let norm = (nx * nx + ny * ny).sqrt();
+        [nx / norm, ny / norm]
     }
 }
 

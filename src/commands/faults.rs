@@ -135,13 +135,18 @@ fn cases() -> Vec<Case> {
             },
         ));
     }
+    // while straddling, 45-50 s after the head adaptive motion in both conditions
+    let slip_start = 150.0;
     for (wheel, speed) in [(6, 0.005), (8, 0.01)] {
         v.push(Case::plain(
             "wheel slips sideways",
-            format!("wheel {wheel}, {} mm/s for 5 s at t = 50 s", speed * 1e3),
+            format!(
+                "wheel {wheel}, {} mm/s for 5 s at t = {slip_start} s",
+                speed * 1e3
+            ),
             Faults {
                 slip_wheel: wheel,
-                slip_start: 50.0,
+                slip_start,
                 slip_duration: 5.0,
                 slip_speed: speed,
                 ..Faults::default()

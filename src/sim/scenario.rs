@@ -34,7 +34,18 @@ struct InitialFile {
     #[serde(default)]
     psi: Vec<f64>,
     #[serde(default)]
-    wave_phase: Option<f64>,
+    shape: Option<Shape>,
+}
+
+/// How the robot lies at rest when its joints are not given.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(rename_all = "lowercase")]
+enum Shape {
+    /// Every joint at zero.
+    Straight,
+    /// Along the line the approach path continues behind the head: the
+    /// rear part bent, the front part straight (the default).
+    Wave,
 }
 
 /// The robot at the start: straight on the rear plane, or as given.
@@ -124,11 +135,7 @@ impl Scenario {
                 format!("must be finite and positive, found {}", raw.duration),
             ));
         }
-        let params = Params {
-            approach_phase: raw.initial.wave_phase.unwrap_or(0.0),
-            ..raw.controller
-        };
-        let setup = Setup::new(file, text, root, raw.robot, raw.terrain, params)?;
+        let setup = Setup::new(file, text, root, raw.robot, raw.terrain, raw.controller)?;
         let initial = raw.initial.resolve(&setup).map_err(|(k, r)| at(k, r))?;
         raw.simulation.check().map_err(|(k, r)| at(k, r))?;
         raw.faults.check().map_err(|(k, r)| at(k, r))?;
@@ -164,18 +171,21 @@ impl InitialFile {
     /// The initial joint angles: given, along the wave of (46), or straight.
     fn resolve(self, setup: &Setup) -> Result<Initial, Refusal> {
         let g = &setup.geometry;
-        let c = &setup.params;
         finite("initial.head", &self.head)?;
         finite("initial.heading", &[self.heading])?;
-        let psi = match (self.psi.is_empty(), self.wave_phase) {
+        let psi = match (self.psi.is_empty(), self.shape) {
             (false, Some(_)) => {
-                return Err(("initial.psi", "give `psi` or `wave_phase`, not both".into()));
+                return Err(("initial.shape", "give `psi` or `shape`, not both".into()));
             }
             (false, None) => self.psi,
-            (true, None) => vec![0.0; g.joints()],
-            (true, Some(phase)) => {
-                finite("initial.wave_phase", &[phase])?;
-                super::pose::along_path(g, super::pose::wave(c.amplitude, c.v_p * c.period, phase))
+            (true, Some(Shape::Straight)) => vec![0.0; g.joints()],
+            (true, Some(Shape::Wave) | None) => {
+                let t = &setup.terrain;
+                let front = kinematics::frames::FrontPlane::new(t.p_front, t.theta_front);
+                let head = [self.head[0], self.head[1], self.heading];
+                let stop = setup.params.ham_start_distance;
+                let path = controller::approach::ApproachPath::new(head, &front, stop, g);
+                super::pose::lying_along(g, &path)
             }
         };
         if psi.len() != g.joints() {

@@ -1,0 +1,249 @@
+//! The approach: from rest anywhere on the rear plane to the edge, where the
+//! head adaptive motion (§3.2) starts.
+//!
+//! The paper starts its runs at the edge. A snake on passive wheels moves
+//! forward only by bending: a straight chain's wheels all roll along one
+//! line, so they can push nothing along it (`A-tilde` is singular), and
+//! after the head adaptive motion the front wheels are in the air, so the
+//! rear part alone must push the robot up. The approach therefore arrives
+//! with the rear part bent and the front part straight. The head follows a
+//! path fixed at the first cycle from the head's pose and the edge, its
+//! target advancing toward the edge at `v_p`, its heading along the path's
+//! tangent (so the wheels follow the head's path):
+//!
+//! - a **wave** `a sin(2 pi (u - u_b) / lambda)` that the body at rest can
+//!   lie along (it continues behind the head) and that fades out, with a
+//!   C2 window, before `u_b`;
+//! - a **turn** from the initial heading onto the edge's normal, done by `u_b`
+//!   (or over at least half a wavelength, where the approach is too short
+//!   for that);
+//! - a **straight run-in** from `u_b` to the end, as long as the front part
+//!   (head to wheel `n_h`), so the part the head adaptive motion lifts is
+//!   straight and normal to the edge.
+//!
+//! `u` is the distance travelled along the edge normal from the start. Every
+//! length and the wave's size come from the robot's geometry
+//! ([`ApproachPath::new`]); of the terrain only the edge's position and
+//! direction enter.
+
+use crate::target::angle_error;
+use kinematics::Geometry;
+use kinematics::frames::FrontPlane;
+use std::f64::consts::PI;
+
+/// The head's path to the edge, in the rear plane, as a lateral offset
+/// `v(u)` from the line through the start along the edge normal.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ApproachPath {
+    /// Head position at the start `[x, y]` \[m\].
+    pub start: [f64; 2],
+    /// Unit vector normal to the edge, toward the front plane.
+    pub forward: [f64; 2],
+    /// Slope of the turn at the start (the initial heading's, less the wave's).
+    pub slope: f64,
+    /// Length of the turn along `u` \[m\].
+    pub turn: f64,
+    /// Where the run-in starts, `u_b` \[m\].
+    pub run_in_start: f64,
+    /// Length over which the wave fades out before `u_b` \[m\].
+    pub fade: f64,
+    /// The wave's wavelength `lambda` and amplitude `a` \[m\].
+    pub wavelength: f64,
+    pub amplitude: f64,
+    /// The wave's value at the start, taken off so the path starts at the head.
+    pub offset: f64,
+    /// Distance along `u` from the start to where the head adaptive motion
+    /// starts \[m\].
+    pub length: f64,
+}
+
+/// A point of the path: world pose `[x, y, theta]` and its rate per metre of `u`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PathPoint {
+    pub pose: [f64; 3],
+    pub per_metre: [f64; 3],
+}
+
+impl ApproachPath {
+    /// The path of a head at `head = [x, y, theta]` (the rear plane's
+    /// coordinates, heading `theta` as in `w_h`) to the edge of `front`,
+    /// ending `stop` before it.
+    ///
+    /// From `geometry`: the run-in is the front part (the links from the
+    /// head to wheel `n_h`); the wave's wavelength is half the body's
+    /// length, so the rear part (the body behind wheel `n_h`) spans more
+    /// than one bend, and its amplitude bends a yaw joint by a quarter of
+    /// `psi_lim` where the wave curves most (a joint's angle is about the
+    /// curvature times the distance between yaw joints); it fades out over
+    /// half a wavelength.
+    pub fn new(head: [f64; 3], front: &FrontPlane<f64>, stop: f64, geometry: &Geometry) -> Self {
+        let forward = front.toward_front();
+        let distance = front.edge_distance(&nalgebra::Vector3::new(head[0], head[1], 0.0));
+        let length = (distance - stop).max(0.0);
+        let links = &geometry.link_lengths;
+        let run_in: f64 = links[..2 * geometry.head_adaptive_wheels].iter().sum();
+        let body: f64 = links.iter().sum();
+        let wavelength = body / 2.0;
+        let k = 2.0 * PI / wavelength;
+        let yaw_spacing = body / geometry.wheels as f64;
+        let amplitude = geometry.joint_limit / 4.0 / yaw_spacing / (k * k);
+        let run_in_start = length - run_in;
+        let mut path = ApproachPath {
+            start: [head[0], head[1]],
+            forward,
+            slope: 0.0,
+            turn: run_in_start.max(length.min(wavelength / 2.0)),
+            run_in_start,
+            fade: wavelength / 2.0,
+            wavelength,
+            amplitude,
+            offset: 0.0,
+            length,
+        };
+        let phi0 = angle_error(head[2], heading_of(forward));
+        let [w0, w0_slope, _] = path.wave(0.0);
+        path.offset = w0;
+        path.slope = phi0.tan() - w0_slope;
+        path
+    }
+
+    /// The wave's value, slope and curvature in `u`.
+    fn wave(&self, u: f64) -> [f64; 3] {
+        let u_b = self.run_in_start;
+        if u >= u_b {
+            return [0.0; 3];
+        }
+        // the window: 1 before the fade, smootherstep down to 0 at u_b
+        let x = ((u - (u_b - self.fade)) / self.fade).clamp(0.0, 1.0);
+        let (e, e1, e2) = if x <= 0.0 {
+            (1.0, 0.0, 0.0)
+        } else {
+            let f = 1.0 / self.fade;
+            (
+                1.0 - x * x * x * (10.0 - 15.0 * x + 6.0 * x * x),
+                -30.0 * x * x * (1.0 - x) * (1.0 - x) * f,
+                -60.0 * x * (1.0 - x) * (1.0 - 2.0 * x) * f * f,
+            )
+        };
+        let k = 2.0 * PI / self.wavelength;
+        let a = self.amplitude;
+        let ph = k * (u - u_b);
+        let (w, w1, w2) = (a * ph.sin(), a * k * ph.cos(), -a * k * k * ph.sin());
+        [e * w, e1 * w + e * w1, e2 * w + 2.0 * e1 * w1 + e * w2]
+    }
+
+    /// The turn `slope (u/2 + U/(2 pi) sin(pi u / U))`: its slope falls from
+    /// `slope` to 0 over `U` as `(1 + cos(pi u / U)) / 2`, and is `slope`
+    /// behind the start. Value, slope, curvature.
+    fn turn(&self, u: f64) -> [f64; 3] {
+        let big_u = self.turn;
+        if u <= 0.0 {
+            return [self.slope * u, self.slope, 0.0];
+        }
+        if big_u <= 0.0 || u >= big_u {
+            return [self.slope * big_u.max(0.0) / 2.0, 0.0, 0.0];
+        }
+        let k = PI / big_u;
+        [
+            self.slope * (u / 2.0 + (k * u).sin() / (2.0 * k)),
+            self.slope * (1.0 + (k * u).cos()) / 2.0,
+            -self.slope * k * (k * u).sin() / 2.0,
+        ]
+    }
+
+    /// The path at `u`: ahead of the start the head's way to the edge (beyond
+    /// `length` straight on along `forward`), behind it the line a body at
+    /// rest lies along.
+    pub fn at(&self, u: f64) -> PathPoint {
+        let t = self.turn(u);
+        let w = self.wave(u);
+        let (v, v1, v2) = (t[0] + w[0] - self.offset, t[1] + w[1], t[2] + w[2]);
+        let [fx, fy] = self.forward;
+        let (lx, ly) = (-fy, fx);
+        PathPoint {
+            pose: [
+                self.start[0] + u * fx + v * lx,
+                self.start[1] + u * fy + v * ly,
+                heading_of(self.forward) + v1.atan(),
+            ],
+            per_metre: [fx + v1 * lx, fy + v1 * ly, v2 / (1.0 + v1 * v1)],
+        }
+    }
+}
+
+/// The heading `theta` of a robot moving along `f` (the head's `x` axis points
+/// backward: the robot moves along `-[cos theta, sin theta]`).
+pub fn heading_of(f: [f64; 2]) -> f64 {
+    (-f[1]).atan2(-f[0])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn paper() -> Geometry {
+        Geometry::from_toml(include_str!("../../robots/paper.toml"), "robots/paper.toml").unwrap()
+    }
+
+    /// Central differences of the pose agree with the rate per metre.
+    #[test]
+    fn rates_are_the_derivatives_of_the_pose() {
+        let front = FrontPlane::new([0.595, 0.146, 0.097], [-0.107, 0.05, 0.3]);
+        let path = ApproachPath::new([-0.6, 0.3, PI - 0.4], &front, 0.025, &paper());
+        let h = 1e-6;
+        for i in 0..100 {
+            let u = path.length * (2.4 * i as f64 / 100.0 - 1.0);
+            let (a, b, p) = (path.at(u - h), path.at(u + h), path.at(u));
+            for k in 0..3 {
+                let fd = (b.pose[k] - a.pose[k]) / (2.0 * h);
+                assert!(
+                    (fd - p.per_metre[k]).abs() < 1e-5,
+                    "u {u} k {k}: {fd} vs {}",
+                    p.per_metre[k]
+                );
+            }
+        }
+    }
+
+    /// It starts at the head along its heading, ends on the edge normal at
+    /// `stop` from the edge, and is straight over the run-in.
+    #[test]
+    fn starts_at_the_head_and_ends_straight_at_the_edge() {
+        let front = FrontPlane::new([0.595, 0.146, 0.097], [0.0, 0.0, 0.3]);
+        let head = [-0.6, 0.3, PI - 0.4];
+        let path = ApproachPath::new(head, &front, 0.025, &paper());
+        let p0 = path.at(0.0);
+        assert!((p0.pose[0] - head[0]).abs() < 1e-12 && (p0.pose[1] - head[1]).abs() < 1e-12);
+        assert!(angle_error(p0.pose[2], head[2]).abs() < 1e-12);
+        let end = path.at(path.length);
+        let end_point = nalgebra::Vector3::new(end.pose[0], end.pose[1], 0.0);
+        assert!((front.edge_distance(&end_point) - 0.025).abs() < 1e-12);
+        // the edge normal of a yawed edge is the yawed x axis
+        assert!(angle_error(end.pose[2], PI + 0.3).abs() < 1e-12);
+        let run_in = 6.0 * 0.0905;
+        for i in 0..=10 {
+            let u = path.length - run_in * i as f64 / 10.0;
+            assert!(
+                path.at(u).per_metre[2].abs() < 1e-9,
+                "curved at {u}: {}",
+                path.at(u).per_metre[2]
+            );
+        }
+    }
+
+    /// The wave's largest curvature bends a yaw joint by psi_lim / 4.
+    #[test]
+    fn the_wave_bends_a_joint_by_a_quarter_of_its_limit() {
+        let front = FrontPlane::new([0.595, 0.146, 0.097], [0.0, 0.0, 0.0]);
+        let g = paper();
+        let path = ApproachPath::new([-0.405, 0.146, PI], &front, 0.025, &g);
+        let largest = (0..=2000)
+            .map(|i| path.wave(-1.0 + i as f64 / 2000.0)[2].abs())
+            .fold(0.0, f64::max);
+        let spacing = 2.0 * 0.0905;
+        assert!(
+            (largest * spacing - g.joint_limit / 4.0).abs() < 0.01,
+            "{largest}"
+        );
+    }
+}
