@@ -23,8 +23,9 @@ class AtRest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         cls.desc = mp.describe(SNAKECROSS, "scenarios/condition2.toml")
-        # well away from the step: nothing but the ground under it
+        # well away from the step, straight: nothing but the ground under it
         cls.desc["initial"]["head"] = [-1.0, 0.0]
+        cls.desc["initial"]["psi"] = [0.0] * len(cls.desc["initial"]["psi"])
         cls.phys = mp.PhysicalDefaults()
         cls.plant = mp.Plant(cls.desc, cls.phys)
         cls.state = cls.plant.advance(np.zeros(len(cls.plant.joint_q)), 1.0)
@@ -61,6 +62,7 @@ class Cantilever(unittest.TestCase):
     def test_a_raised_front_hangs_from_the_first_grounded_wheel(self):
         desc = mp.describe(SNAKECROSS, "scenarios/condition2.toml")
         desc["initial"]["head"] = [-1.0, 0.0]
+        desc["initial"]["psi"] = [0.0] * len(desc["initial"]["psi"])
         plant = mp.Plant(desc, mp.PhysicalDefaults())
         plant.advance(np.zeros(len(plant.joint_q)), 0.5)
         rates = np.zeros(len(plant.joint_q))
@@ -99,8 +101,10 @@ class ShortCrossing(unittest.TestCase):
                  "--duration", "150", "--out", out, "--snakecross", SNAKECROSS],
                 check=True, capture_output=True, text=True,
             )
-            summary = open(os.path.join(out, "summary.txt")).read()
-            log = open(os.path.join(out, "log.csv")).read()
+            with open(os.path.join(out, "summary.txt")) as f:
+                summary = f.read()
+            with open(os.path.join(out, "log.csv")) as f:
+                log = f.read()
         self.assertNotIn("link housings on the terrain", summary)
         margin = float(summary.split("smallest support margin: ")[1].split(" mm")[0])
         self.assertGreaterEqual(margin, 10.0, summary)
