@@ -41,8 +41,8 @@ pub struct ApproachPath {
     pub forward: [f64; 2],
     /// Slope of the turn at the start (the initial heading's, less the wave's).
     pub slope: f64,
-    /// Length of the turn along `u` \[m\].
-    pub turn: f64,
+    /// Length `U` of the turn along `u` \[m\].
+    pub turn_length: f64,
     /// Where the run-in starts, `u_b` \[m\].
     pub run_in_start: f64,
     /// Length over which the wave fades out before `u_b` \[m\].
@@ -92,7 +92,7 @@ impl ApproachPath {
             start: [head[0], head[1]],
             forward,
             slope: 0.0,
-            turn: run_in_start.max(length.min(wavelength / 2.0)),
+            turn_length: run_in_start.max(length.min(wavelength / 2.0)),
             run_in_start,
             fade: wavelength / 2.0,
             wavelength,
@@ -136,7 +136,7 @@ impl ApproachPath {
     /// `slope` to 0 over `U` as `(1 + cos(pi u / U)) / 2`, and is `slope`
     /// behind the start. Value, slope, curvature.
     fn turn(&self, u: f64) -> [f64; 3] {
-        let big_u = self.turn;
+        let big_u = self.turn_length;
         if u <= 0.0 {
             return [self.slope * u, self.slope, 0.0];
         }
