@@ -17,15 +17,21 @@ import mujoco_plant as mp  # noqa: E402
 SNAKECROSS = os.environ.get("SNAKECROSS", "target/release/snakecross")
 
 
+def lying_straight_away_from_the_step():
+    """Condition 2's robot and terrain, the robot straight with its head at
+    x = -1 m: nothing but the ground under it."""
+    desc = mp.describe(SNAKECROSS, "scenarios/condition2.toml")
+    desc["initial"]["head"] = [-1.0, 0.0]
+    desc["initial"]["psi"] = [0.0] * len(desc["initial"]["psi"])
+    return desc
+
+
 class AtRest(unittest.TestCase):
     """The paper's robot lying straight on the rear plane, servos holding."""
 
     @classmethod
     def setUpClass(cls):
-        cls.desc = mp.describe(SNAKECROSS, "scenarios/condition2.toml")
-        # well away from the step, straight: nothing but the ground under it
-        cls.desc["initial"]["head"] = [-1.0, 0.0]
-        cls.desc["initial"]["psi"] = [0.0] * len(cls.desc["initial"]["psi"])
+        cls.desc = lying_straight_away_from_the_step()
         cls.phys = mp.PhysicalDefaults()
         cls.plant = mp.Plant(cls.desc, cls.phys)
         cls.state = cls.plant.advance(np.zeros(len(cls.plant.joint_q)), 1.0)
@@ -60,9 +66,7 @@ class Cantilever(unittest.TestCase):
     load onto the wheels behind: the first loaded pair carries what hangs."""
 
     def test_a_raised_front_hangs_from_the_first_grounded_wheel(self):
-        desc = mp.describe(SNAKECROSS, "scenarios/condition2.toml")
-        desc["initial"]["head"] = [-1.0, 0.0]
-        desc["initial"]["psi"] = [0.0] * len(desc["initial"]["psi"])
+        desc = lying_straight_away_from_the_step()
         plant = mp.Plant(desc, mp.PhysicalDefaults())
         plant.advance(np.zeros(len(plant.joint_q)), 0.5)
         rates = np.zeros(len(plant.joint_q))

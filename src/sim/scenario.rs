@@ -1,9 +1,9 @@
 //! Scenario files (TOML): the controller's part (robot, `[terrain]`,
 //! `[controller]`: [`Setup`]) and the simulation's (duration, output,
 //! `[initial]` pose, `[simulation]` settings, optional `[faults]`). Every
-//! field is required except `initial.psi` (default: all joints at zero, a
-//! straight robot), the `[faults]` table and the fields marked optional in
-//! `scenarios/condition1.toml`.
+//! field is required except `initial.psi` or `initial.shape` (default: lying
+//! along the approach's wave behind the head), the `[faults]` table and the
+//! fields marked optional in `scenarios/condition1.toml`.
 
 use super::faults::Faults;
 use crate::setup::{Kind, Setup, hint};
@@ -48,7 +48,7 @@ enum Shape {
     Wave,
 }
 
-/// The robot at the start: straight on the rear plane, or as given.
+/// The robot at the start: at rest on the rear plane, its joints resolved.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Initial {
     /// Head `[x, y]` on the rear plane \[m\].
@@ -168,7 +168,7 @@ fn finite(key: &'static str, v: &[f64]) -> Result<(), Refusal> {
 }
 
 impl InitialFile {
-    /// The initial joint angles: given, along the wave of (46), or straight.
+    /// The initial joint angles: given, along the approach's wave, or straight.
     fn resolve(self, setup: &Setup) -> Result<Initial, Refusal> {
         let g = &setup.geometry;
         finite("initial.head", &self.head)?;
