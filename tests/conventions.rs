@@ -218,8 +218,8 @@ fn front_flat_state<const NJ: usize>(rng: &mut Rng, g: &Geometry, config: Config
     s
 }
 
-/// Generated w_f, w_r, r and d agree with the body built in 3-D from the head
-/// on the front plane.
+/// Generated w_f, w_r, r, d and the connection part's polyline (`c_p`, `c_m`)
+/// agree with the body built in 3-D from the head on the front plane.
 fn body_agreement_case<const N: usize, const NJ: usize, const MC: usize>(
     robot: &impl RobotKinematics<N, NJ, MC>,
 ) {
@@ -274,6 +274,16 @@ fn body_agreement_case<const N: usize, const NJ: usize, const MC: usize>(
                     "{config}: d_{}",
                     i + 1
                 );
+                // the polyline of the corner floor: wheel centres and the
+                // yaw joint behind each (point 2k + 1 of the body)
+                for c in 0..3 {
+                    let wheel = body.wheel(i_fe + i)[c];
+                    assert!((wheel - b.c_p[(i, c)]).abs() < 1e-12, "{config}: c_p");
+                    if i + 1 < b.dims.n_c {
+                        let joint = body.points[2 * (i_fe + i) + 1][c];
+                        assert!((joint - b.c_m[(i, c)]).abs() < 1e-12, "{config}: c_m");
+                    }
+                }
             }
         }
     }

@@ -73,3 +73,46 @@ fn a_family_below_its_pass_rate_fails_the_command() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A 6.9 cm step down whose lower plane is rolled 0.117 rad and pitched
+/// 0.102 rad (run 16 of families/paper_down.toml). Each time a wheel is
+/// lowered onto the lower plane the minimal-norm motion lowers the wheel
+/// behind it too: without the corner floor link 6 went 24.7 mm into the
+/// rear plane's corner. With it the run passes every bar (clearance within
+/// -1 mm), and the log shows the floor's row at work.
+#[test]
+fn the_corner_floor_keeps_the_links_over_a_step_down_off_its_corner() {
+    let dir = std::env::temp_dir().join(format!("snakecross-sweep-corner-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let family = dir.join("family.toml");
+    std::fs::write(
+        &family,
+        "scenario = \"scenarios/paper_down_any.toml\"\noutput = \"unused\"\npass_rate = 1.0\n\
+         [[terrain]]\nheight = -0.0693\nroll = 0.1168\npitch = 0.1016\nedge_yaw = 0.1037\n\
+         distance = 1.472\nheading = -0.4539\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let o = Command::new(env!("CARGO_BIN_EXE_snakecross"))
+        .args(["sweep", family.to_str().unwrap(), "--only", "1", "--out"])
+        .arg(&out)
+        .current_dir(root())
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let log = std::fs::read_to_string(out.join("run001/log.csv")).unwrap();
+    let mut lines = log.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = header.iter().position(|&h| h == "corner_floor").unwrap();
+    let floored = lines
+        .filter(|l| !l.starts_with('#'))
+        .filter(|l| l.split(',').nth(col) == Some("1"))
+        .count();
+    assert!(floored > 0, "the corner floor never acted");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -5,7 +5,7 @@ use crate::error::ControlError;
 use crate::messages::{Command, Phase, Status};
 use crate::model::Model;
 use crate::phase::{Cycle, PhaseState, Step};
-use crate::pinv::DampedPinv;
+use crate::pinv::{DampedPinv, R as ROWS};
 use crate::target::Ramp;
 use kinematics::RobotKinematics;
 use nalgebra::{SMatrix, SVector};
@@ -91,17 +91,14 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         let n_h = model.geometry().head_adaptive_wheels;
         let (r_hd, r_hd_dot) = ramp.at(m.t, p.dt);
         let k = p.k_c;
-        let y = SVector::<f64, 5>::from([
-            r_hd_dot[0] + k[0] * (r_hd[0] - r_h[0]),
-            r_hd_dot[1] + k[1] * (r_hd[1] - r_h[1]),
-            r_hd_dot[2] + k[2] * (r_hd[2] - r_h[2]),
-            0.0,
-            0.0,
-        ]);
-        let mut j_h = SMatrix::<f64, 5, NJ>::zeros();
+        let mut y = SVector::<f64, ROWS>::zeros();
+        for i in 0..3 {
+            y[i] = r_hd_dot[i] + k[i] * (r_hd[i] - r_h[i]);
+        }
+        let mut j_h = SMatrix::<f64, ROWS, NJ>::zeros();
         j_h.fixed_rows_mut::<3>(0).copy_from(&self.ws.head.j_h);
         let l = self.ws.head.eta * p.ham_k_v;
-        let solve = |j_h: SMatrix<f64, 5, NJ>, rows: usize, y: &SVector<f64, 5>| {
+        let solve = |j_h: SMatrix<f64, ROWS, NJ>, rows: usize, y: &SVector<f64, ROWS>| {
             DampedPinv::<NJ>::new(j_h, rows, p.dls_threshold, p.dls_max_damping)
                 .map_err(|_| ControlError::Numerical("J_h"))
                 .map(|pinv| (pinv.solve(y) + pinv.null_space(&l), pinv))

@@ -117,6 +117,10 @@ record! {
         /// The landing row holds `c_psi_1` at or below zero while the
         /// front-end wheel comes to the edge (not in the paper; see the README's deviations).
         pub landing_row: bool => ["landing_row"],
+        /// The corner floor is a row of the straddle task this cycle: the
+        /// line between the connection wheels either side of the edge is
+        /// held above the edge's corner (not in the paper; see the README's deviations).
+        pub corner_floor: bool => ["corner_floor"],
         /// A switch of controlled variables happened this cycle.
         pub switched: bool => ["switched"],
         /// Head pose in the current plane's axes, and its target.
@@ -181,6 +185,7 @@ impl Status {
             i_re: 0,
             front_transition: false,
             landing_row: false,
+            corner_floor: false,
             switched: false,
             w_h: [0.0; 3],
             w_hd: [0.0; 3],

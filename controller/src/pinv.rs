@@ -5,14 +5,14 @@
 //! `lambda^2 = lambda_max^2 (1 - (sigma_min / eps)^2)` when `sigma_min < eps`,
 //! else 0. Away from singularity it is the exact Moore-Penrose inverse the
 //! paper's (31) calls for (so (34)-(35) hold); near it, `|H^+| <= 1 / (2 lambda)`
-//! bounds the joint rates. It works on the Gram matrix `H H^T` (at most 5 × 5
+//! bounds the joint rates. It works on the Gram matrix `H H^T` (at most 6 × 6
 //! here, whatever the number of joints), whose eigenvalues are the squared
 //! singular values; everything is fixed-size and allocation-free.
 
 use nalgebra::{Cholesky, Const, SMatrix, SVector};
 
-/// Rows of a task matrix: at most `r` (3), `c_psi_1` and `D`.
-pub const R: usize = 5;
+/// Rows of a task matrix: at most `r` (3), `c_psi_1`, `D` and the corner floor.
+pub const R: usize = 6;
 
 /// The factorisation of one task matrix `H` (R × C, `rows` active rows).
 pub struct DampedPinv<const C: usize> {

@@ -5,13 +5,14 @@ use crate::error::ControlError;
 use crate::messages::{Command, ConnectionVariable, Phase, Status};
 use crate::model::{Model, triangular_solve};
 use crate::phase::{Cycle, OnFront, PhaseState, Step};
-use crate::pinv::{DampedPinv, condition_from_gram};
+use crate::pinv::{DampedPinv, R as ROWS, condition_from_gram};
 use crate::target::{Ramp, SwingClock, angle_error, head_trajectory};
 use kinematics::{Config, RobotKinematics};
-use nalgebra::{Matrix3, SMatrix, SVector};
+use nalgebra::{Matrix3, RowVector3, SMatrix, SVector};
 
-/// Per-cycle task quantities of the straddle law (at most 5 rows: r, c_psi_1, D).
-type Task<const C: usize> = SMatrix<f64, 5, C>;
+/// Per-cycle task quantities of the straddle law (at most `ROWS` rows: r,
+/// c_psi_1, D and the corner floor).
+type Task<const C: usize> = SMatrix<f64, ROWS, C>;
 
 /// The straddling state: the connection part and the targets of its switches.
 #[derive(Clone, Copy, Debug)]
@@ -54,6 +55,10 @@ const LANDED_PAST_EDGE: f64 = 0.5;
 /// the link. The paper's `V_2` lifts the next wheel only through the
 /// redundancy, which one spare joint cannot do on a high step.
 const LANDING_ROW_BEFORE: f64 = 1.5;
+
+/// The least share of a corner-floor row's gradient outside the span of
+/// the task's other rows: below it the row would make `H3-tilde` singular.
+const INDEPENDENT: f64 = 0.2;
 
 fn cantilevered<const N: usize, const MC: usize>(b: &kinematics::Bundle<N, MC>) -> bool {
     b.w_f[0] < 0.0
@@ -261,8 +266,17 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         };
         let l = b.eta * (p.k_v * ramp);
         // (31)
-        let psi_c = pinv.solve(&task.rhs) + pinv.null_space(&l);
+        let mut psi_c = pinv.solve(&task.rhs) + pinv.null_space(&l);
+        let mut task = task;
+        let mut pinv = pinv;
+        let floored = self.corner_floor(&v, &psi_f, &psi_c, &pinv, &mut task);
+        if floored {
+            pinv = DampedPinv::<MC>::new(task.h3, task.rows, p.dls_threshold, p.dls_max_damping)
+                .map_err(|_| ControlError::Numerical("H3-tilde"))?;
+            psi_c = pinv.solve(&task.rhs) + pinv.null_space(&l);
+        }
         // (32)
+        let b = &self.ws.bundle;
         let w_r_dot = b.je1 * v + b.je2 * psi_f + b.je3 * psi_c;
         let psi_r = triangular_solve(&b.a2, &b.b2, &w_r_dot, d.n_r);
         let psi_dot = self.joint_rates(st, &psi_f, &psi_c, &psi_r);
@@ -272,6 +286,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         status.i_re = st.i_re;
         status.front_transition = st.front_transition;
         status.landing_row = st.landing && !st.front_transition;
+        status.corner_floor = floored;
         status.w_h = w_h;
         status.w_hd = w_hd;
         status.r = ConnectionVariable {
@@ -310,7 +325,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         let mut h1 = Task::<3>::zeros();
         let mut h2 = Task::<N>::zeros();
         let mut h3 = Task::<MC>::zeros();
-        let mut y = SVector::<f64, 5>::zeros();
+        let mut y = SVector::<f64, ROWS>::zeros();
         let mut rows = 0;
         let hg1 = b.h1 * b.g1;
         let hg2 = b.h1 * b.g2;
@@ -325,8 +340,10 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             y[rows] = r_d_dot[i] + p.k_c[i] * (r_d[i] - b.r[i]);
             rows += 1;
         }
+        let mut psi_row = None;
         if st.front_transition || st.landing {
             // c_psi_1 is the first connection joint: H-hat's row [0 0 0 1 0 ..] (17)
+            psi_row = Some(rows);
             h3[(rows, 0)] = 1.0;
             let (cd, cd_dot) = st.psi_ramp.at(m.t, p.dt);
             y[rows] = cd_dot[0] + p.k_c[0] * (cd[0] - m.psi[2 * st.i_fe - 1]);
@@ -342,6 +359,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             rows,
             rhs: y - h1 * v - h2 * psi_f,
             r_d,
+            psi_row,
         }
     }
 
@@ -380,11 +398,180 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
     }
 }
 
+impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>
+    Cycle<'_, R, N, NJ, MC>
+{
+    /// The corner floor: where the connection part's centre line crosses the
+    /// edge it must pass at least `r_w` above the higher plane there (the
+    /// edge's corner). The paper keeps the lifted wheels up only through
+    /// `V_2` in the null space; when a wheel is lowered onto a step down
+    /// (the front-end transition's `c_psi_1 -> 0`) the minimal-norm motion
+    /// that holds `r` lowers the wheel behind it as well, and the link
+    /// between them goes through the corner. Where this cycle's motion
+    /// would take the crossing below the floor, its height becomes a row of
+    /// the task (driven to the floor), as the head floor does in the head
+    /// adaptive motion. The centre line is the polyline of the generated
+    /// wheel centres `c_p` and yaw joints `c_m`, every point between the
+    /// resting ends held above the plane it is over (the front plane where
+    /// its `x_f >= 0`, as the terrain is built). Between points `a` (on the
+    /// front plane's side) and `b` (the rear plane's), at `x_a >= 0 > x_b`,
+    /// the line crosses the edge at `s = -x_b / (x_a - x_b)` from `b`,
+    /// its height `z_c = (1 - s) z_b + s z_a` and its gradient the same
+    /// combination of the points' rows of `J_d` and `J_m` (`s` held).
+    /// Returns whether the row was added.
+    fn corner_floor(
+        &self,
+        v: &SVector<f64, 3>,
+        psi_f: &SVector<f64, N>,
+        psi_c: &SVector<f64, MC>,
+        pinv: &DampedPinv<MC>,
+        task: &mut StraddleTask<MC>,
+    ) -> bool {
+        let (model, b) = (self.model, &self.ws.bundle);
+        let dims = b.dims;
+        // a row more than the connection part has joints would leave (31)
+        // without a solution: the floor then gives way to r and D
+        if dims.n_c < 2 {
+            return false;
+        }
+        // polyline point i: wheel i / 2 for even i, the joint behind it for odd i
+        let point = |i: usize| -> nalgebra::Vector3<f64> {
+            let m = if i.is_multiple_of(2) { &b.c_p } else { &b.c_m };
+            nalgebra::Vector3::new(m[(i / 2, 0)], m[(i / 2, 1)], m[(i / 2, 2)])
+        };
+        let front = &model.front;
+        let r_w = model.geometry().wheel_radius;
+        let dt = model.params.dt;
+        // a point's (or the crossing's) height, its floor and gradient
+        let candidate = |z: f64, floor: f64, g_wf: RowVector3<f64>, g_psi: SMatrix<f64, 1, MC>| {
+            let (h1, h2) = (g_wf * b.g1, g_wf * b.g2);
+            let rate = (h1 * v)[0] + (h2 * psi_f)[0] + (g_psi * psi_c)[0];
+            FloorRow {
+                gap: z + rate * dt - floor,
+                z,
+                floor,
+                h1,
+                h2,
+                g_psi,
+                dependent: false,
+            }
+        };
+        let gradient = |i: usize| {
+            let k = i / 2;
+            if i.is_multiple_of(2) {
+                (b.jd1.row(k).into_owned(), b.jd2.row(k).into_owned())
+            } else {
+                (b.jm1.row(k).into_owned(), b.jm2.row(k).into_owned())
+            }
+        };
+        let last = 2 * dims.n_c - 2;
+        let mut worst: Option<FloorRow<N, MC>> = None;
+        // over a step up the landing row keeps the link behind a landing
+        // wheel off the corner itself, and gives way to nothing
+        let step_down = front.origin.z < 0.0;
+        let mut consider = |c: FloorRow<N, MC>| {
+            // a height the task's rows already fix (the joint behind the
+            // front-end wheel moves with c_psi_1 alone) cannot be a row of its own
+            let free = pinv.null_space(&c.g_psi.transpose()).norm();
+            let c = FloorRow {
+                dependent: free < INDEPENDENT * c.g_psi.norm(),
+                ..c
+            };
+            if c.dependent && (task.psi_row.is_none() || !step_down) {
+                return;
+            }
+            if worst.as_ref().is_none_or(|w| c.gap < w.gap) {
+                worst = Some(c);
+            }
+        };
+        for i in 0..last {
+            let (pa, pb) = (point(i), point(i + 1));
+            let (xa, xb) = (front.x_of(&pa), front.x_of(&pb));
+            if xa >= 0.0 && xb < 0.0 {
+                // the crossing of the edge
+                let s = -xb / (xa - xb);
+                let crossing = pb + (pa - pb) * s;
+                let corner = front.height_above(crossing.x, crossing.y).max(0.0);
+                let ((wa, ca), (wb, cb)) = (gradient(i), gradient(i + 1));
+                let g_wf = wb * (1.0 - s) + wa * s;
+                consider(candidate(
+                    crossing.z,
+                    corner + r_w,
+                    g_wf,
+                    cb * (1.0 - s) + ca * s,
+                ));
+            }
+        }
+        // every point between the resting ends, over the plane it is over
+        let top = if dims.r_len > 0 { last - 1 } else { last };
+        for i in 1..=top {
+            let p = point(i);
+            let plane = if front.x_of(&p) < 0.0 {
+                0.0
+            } else {
+                front.height_above(p.x, p.y)
+            };
+            let (w, c) = gradient(i);
+            consider(candidate(p.z, plane + r_w, w, c));
+        }
+        let Some(FloorRow {
+            gap,
+            z,
+            floor,
+            h1,
+            h2,
+            g_psi,
+            dependent,
+        }) = worst
+        else {
+            return false;
+        };
+        if gap >= 0.0 {
+            return false;
+        }
+        let target = if z >= floor {
+            (floor - z) / dt
+        } else {
+            model.params.k_c[0] * (floor - z)
+        };
+        // before a step down a height c_psi_1 fixes takes that row's place
+        // (the clearance is the bar, the landing row a means to it); another
+        // one is added while (31) keeps a solution
+        let row = match task.psi_row {
+            Some(row) if dependent => row,
+            _ if task.rows < ROWS && task.rows < dims.m_c => {
+                task.rows += 1;
+                task.rows - 1
+            }
+            _ => return false,
+        };
+        task.h3.set_row(row, &g_psi);
+        task.rhs[row] = target - (h1 * v)[0] - (h2 * psi_f)[0];
+        true
+    }
+}
+
+/// A candidate row of the corner floor: its height `z` now, its `floor`,
+/// by how much this cycle's motion would leave it below (`gap < 0`), and
+/// its task row (`H1~`, `H2~`, `H3~` parts).
+struct FloorRow<const N: usize, const MC: usize> {
+    gap: f64,
+    z: f64,
+    floor: f64,
+    h1: SMatrix<f64, 1, 3>,
+    h2: SMatrix<f64, 1, N>,
+    g_psi: SMatrix<f64, 1, MC>,
+    /// Within the span of the task's other rows (see [`INDEPENDENT`]).
+    dependent: bool,
+}
+
 /// The straddle law's task: `H3~` with its active rows, the right-hand side
 /// `y - H1~ v - H2~ psi_f` of (31), and the interpolated `r_d`.
 struct StraddleTask<const MC: usize> {
     h3: Task<MC>,
     rows: usize,
-    rhs: SVector<f64, 5>,
+    rhs: SVector<f64, ROWS>,
     r_d: [f64; 3],
+    /// The row of `c_psi_1` (landing row or front-end transition), if any.
+    psi_row: Option<usize>,
 }

@@ -1,6 +1,6 @@
 //! The damped pseudo-inverse and the condition number against nalgebra's SVD.
 
-use controller::pinv::{DampedPinv, condition_from_gram};
+use controller::pinv::{DampedPinv, R, condition_from_gram};
 use nalgebra::{DMatrix, Matrix3, SMatrix, SVector};
 
 fn rng(seed: &mut u64) -> f64 {
@@ -13,9 +13,9 @@ fn rng(seed: &mut u64) -> f64 {
 #[test]
 fn equals_the_moore_penrose_inverse_away_from_singularity() {
     let mut seed = 1;
-    for rows in 1..=5 {
+    for rows in 1..=R {
         for _ in 0..200 {
-            let mut h = SMatrix::<f64, 5, 7>::zeros();
+            let mut h = SMatrix::<f64, R, 7>::zeros();
             for i in 0..rows {
                 for j in 0..7 {
                     h[(i, j)] = rng(&mut seed);
@@ -35,7 +35,7 @@ fn equals_the_moore_penrose_inverse_away_from_singularity() {
                 continue;
             }
             let pinv = svd.pseudo_inverse(1e-12).unwrap();
-            let mut y = SVector::<f64, 5>::zeros();
+            let mut y = SVector::<f64, R>::zeros();
             for i in 0..rows {
                 y[i] = rng(&mut seed);
             }
@@ -59,14 +59,15 @@ fn equals_the_moore_penrose_inverse_away_from_singularity() {
 #[test]
 fn stays_bounded_at_singularity() {
     // two equal rows: rank 1 of 2
-    let mut h = SMatrix::<f64, 5, 7>::zeros();
+    let mut h = SMatrix::<f64, R, 7>::zeros();
     for j in 0..7 {
         h[(0, j)] = (j as f64 * 0.3).sin();
         h[(1, j)] = h[(0, j)];
     }
     let p = DampedPinv::<7>::new(h, 2, 0.02, 0.05).unwrap();
     assert!(p.sigma_min < 1e-8 && p.damping > 0.0);
-    let y = SVector::<f64, 5>::from([1.0, -1.0, 0.0, 0.0, 0.0]);
+    let mut y = SVector::<f64, R>::zeros();
+    (y[0], y[1]) = (1.0, -1.0);
     let x = p.solve(&y);
     assert!(x.iter().all(|v| v.is_finite()));
     // |H^+| <= 1 / (2 lambda) for the damped inverse
@@ -79,7 +80,7 @@ fn stays_bounded_at_singularity() {
 
 #[test]
 fn refuses_non_finite_input() {
-    let mut h = SMatrix::<f64, 5, 7>::zeros();
+    let mut h = SMatrix::<f64, R, 7>::zeros();
     h[(0, 0)] = f64::NAN;
     assert!(DampedPinv::<7>::new(h, 1, 0.02, 0.05).is_err());
 }

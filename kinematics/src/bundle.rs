@@ -68,6 +68,18 @@ pub struct BundleOf<S> {
     pub eta: Vec<S>,
     /// Heights `d_i` of the connection wheels above the rear plane (2).
     pub d: Vec<S>,
+    /// `J_d = dd/dq_c` split as `H1`, `H2` are: its `w_f` columns (`n_c` × 3)
+    /// and its `psi_c` columns (`n_c` × `m_c`). The corner floor's row.
+    pub jd1: DMatrix<S>,
+    pub jd2: DMatrix<S>,
+    /// The connection wheels' centres (`n_c` × 3) and the yaw joints between
+    /// consecutive ones (`n_c - 1` × 3), world `[x, y, z]`: the chain's
+    /// polyline, where it crosses the edge. `Jm1`, `Jm2`: the joints' heights'
+    /// gradient in `w_f` and `psi_c` (the wheels' is `J_d`).
+    pub c_p: DMatrix<S>,
+    pub c_m: DMatrix<S>,
+    pub jm1: DMatrix<S>,
+    pub jm2: DMatrix<S>,
     /// `d_e` (14).
     pub d_e: S,
     /// `V` (39).
@@ -215,6 +227,12 @@ pub fn bundle<S: Real, D: Differentiator<S>>(
         b2: empty(),
         eta: Vec::new(),
         d: Vec::new(),
+        jd1: empty(),
+        jd2: empty(),
+        c_p: empty(),
+        c_m: empty(),
+        jm1: empty(),
+        jm2: empty(),
         d_e: zero,
         v: zero,
     };
@@ -263,6 +281,16 @@ impl<S: Real, D: Differentiator<S>> Assembly<'_, S, D> {
         let d_e_at = conn.d_e_at();
         out.d_e = cv[d_e_at];
         out.d = cv[d_e_at + 1..d_e_at + 1 + dims.n_c].to_vec();
+        let jd = rows(&cj, d_e_at + 1, dims.n_c);
+        out.jd1 = cols(&jd, 0, 3);
+        out.jd2 = cols(&jd, 3, dims.m_c);
+        let at = conn.points_at();
+        let n_m = dims.n_c - 1;
+        out.c_p = DMatrix::from_fn(dims.n_c, 3, |k, i| cv[at + 3 * k + i]);
+        let at_m = at + 3 * dims.n_c;
+        out.c_m = DMatrix::from_fn(n_m, 3, |k, i| cv[at_m + 3 * k + i]);
+        out.jm1 = DMatrix::from_fn(n_m, 3, |k, c| cj[(at_m + 3 * k + 2, c)]);
+        out.jm2 = DMatrix::from_fn(n_m, dims.m_c, |k, c| cj[(at_m + 3 * k + 2, 3 + c)]);
         out.v = cv[d_e_at + 1 + dims.n_c];
         let v_row = d_e_at + 1 + dims.n_c;
         out.eta = (0..dims.m_c).map(|k| cj[(v_row, 3 + k)]).collect();

@@ -144,7 +144,7 @@ pub const TERRAIN_PARAMS: usize = 6;
 ///
 /// `x = [w_f (3), psi_c (m_c)]`, `p = [p_front, theta_front, d_d, d_r, g1, g2]`.
 /// Outputs, in order: `r` (`r_len`), `w_r` (3, when a rear-end wheel exists),
-/// `d_e`, `d_1 .. d_nc`, `V`.
+/// `d_e`, `d_1 .. d_nc`, `V`, the wheel centres and the yaw joints between them.
 pub struct ConnectionPart<'g> {
     pub geometry: &'g Geometry,
     pub i_fe: usize,
@@ -174,11 +174,16 @@ impl ConnectionPart<'_> {
     pub fn d_e_at(&self) -> usize {
         self.r_len() + if self.grounded { 3 } else { 0 }
     }
+    /// Index of the chain's points in the outputs: `n_c` wheel centres,
+    /// then the `n_c - 1` yaw joints between them, `[x, y, z]` each.
+    pub fn points_at(&self) -> usize {
+        self.d_e_at() + 1 + self.n_c() + 1
+    }
 }
 
 impl StageFn for ConnectionPart<'_> {
     fn outputs(&self) -> usize {
-        self.d_e_at() + 1 + self.n_c() + 1
+        self.points_at() + 3 * (2 * self.n_c() - 1)
     }
     fn eval<T: Real>(&self, x: &[T], p: &[T]) -> Vec<T> {
         let g = self.geometry;
@@ -211,6 +216,15 @@ impl StageFn for ConnectionPart<'_> {
             &d[1..]
         };
         out.push(evaluation_function(g, psi_c, lifted, &p[TERRAIN_PARAMS..]));
+        // the chain's points: wheel centres, then the yaw joints between them
+        for w in &wheels {
+            out.extend([w.p.x, w.p.y, w.p.z]);
+        }
+        for (k, w) in (self.i_fe..).zip(&wheels[..wheels.len() - 1]) {
+            let e = w.behind.unwrap_or(w.attitude_link);
+            let m = w.p + e * c::<T>(g.link(2 * k + 1));
+            out.extend([m.x, m.y, m.z]);
+        }
         out
     }
 }

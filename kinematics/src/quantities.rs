@@ -143,7 +143,7 @@ macro_rules! quantities {
 }
 
 /// Number of quantities in a [`Bundle`].
-pub const BUNDLE_COUNT: usize = 18;
+pub const BUNDLE_COUNT: usize = 24;
 /// Number of quantities in a [`HeadBundle`].
 pub const HEAD_COUNT: usize = 7;
 /// Number of quantities in a [`Statics`].
@@ -168,6 +168,12 @@ quantities! {
     b2 "B2" Matrix |d| (d.n_r, d.n_r);
     eta "eta" Row |d| (1, d.m_c);
     d "d" Vector |d| (d.n_c, 1);
+    jd1 "Jd1" Matrix |d| (d.n_c, 3);
+    jd2 "Jd2" Matrix |d| (d.n_c, d.m_c);
+    c_p "c_p" Matrix |d| (d.n_c, 3);
+    c_m "c_m" Matrix |d| (d.n_c.saturating_sub(1), 3);
+    jm1 "Jm1" Matrix |d| (d.n_c.saturating_sub(1), 3);
+    jm2 "Jm2" Matrix |d| (d.n_c.saturating_sub(1), d.m_c);
     d_e "d_e" Scalar |d| (usize::from(d.m_c > 0), 1);
     v "V" Scalar |d| (usize::from(d.m_c > 0), 1);
 }
