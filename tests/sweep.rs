@@ -87,7 +87,7 @@ fn the_corner_floor_keeps_the_links_over_a_step_down_off_its_corner() {
     let family = dir.join("family.toml");
     std::fs::write(
         &family,
-        "scenario = \"scenarios/paper_down_any.toml\"\noutput = \"unused\"\npass_rate = 1.0\n\
+        "scenario = \"scenarios/paper_any.toml\"\noutput = \"unused\"\npass_rate = 1.0\n\
          [[terrain]]\nheight = -0.0693\nroll = 0.1168\npitch = 0.1016\nedge_yaw = 0.1037\n\
          distance = 1.472\nheading = -0.4539\n",
     )

@@ -75,7 +75,7 @@ use kinematics::{Geometry, RobotKinematics};
 pub use messages::*;
 use model::{Model, Workspace};
 use observer::JointObserver;
-pub use params::Params;
+pub use params::{Params, StepDown};
 use phase::{Approach, Cycle, PhaseState, Step};
 
 /// The controller for robot `R` (`N` wheels, `NJ` joints, `m_c <= MC`).
@@ -121,6 +121,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
     /// construction is refused here too, and the old estimate is kept.
     pub fn set_terrain(&mut self, terrain: Terrain) -> Result<(), SetupError> {
         self.model.front = model::front_plane(&terrain)?;
+        self.model.params = self.model.given.for_terrain(&terrain);
         self.model.terrain = terrain;
         Ok(())
     }
@@ -130,6 +131,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         &self.model.terrain
     }
 
+    /// The parameters in use on the present terrain ([`Params::for_terrain`]).
     pub fn params(&self) -> &Params {
         &self.model.params
     }

@@ -16,6 +16,9 @@ use nalgebra::{SMatrix, SVector, Vector3};
 #[derive(Clone)]
 pub(crate) struct Model<R, const N: usize, const NJ: usize, const MC: usize> {
     pub robot: R,
+    /// The parameters as configured, and those in use on `terrain`
+    /// ([`Params::for_terrain`]).
+    pub given: Params,
     pub params: Params,
     pub terrain: Terrain,
     pub front: FrontPlane<f64>,
@@ -69,7 +72,8 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
     pub fn new(robot: R, params: Params, terrain: Terrain) -> Result<Self, SetupError> {
         Ok(Model {
             robot,
-            params,
+            given: params,
+            params: params.for_terrain(&terrain),
             front: front_plane(&terrain)?,
             terrain,
             rear: FrontPlane::new([0.0; 3], [0.0; 3]),

@@ -98,6 +98,29 @@ pub struct Params {
     /// falls below `dls_threshold` and reaches `dls_max_damping` at zero.
     pub dls_threshold: f64,
     pub dls_max_damping: f64,
+    /// The values that replace these before a step down (see
+    /// [`Params::for_terrain`]); `None`: the same values for every step.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub step_down: Option<StepDown>,
+}
+
+/// What differs before a step down: a scenario file's
+/// `[controller.step_down]` table. A wheel must be well past the edge
+/// before it is lowered (`eps_d < 0`) so the link behind it can pass over
+/// the rear plane's corner, and the lifted wheels are held lower and more
+/// firmly (`d_d`, `d_r`, `k_v`): the lower plane is under them, not ahead.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
+pub struct StepDown {
+    pub eps_d: f64,
+    pub k_v: f64,
+    pub d_d: f64,
+    pub d_r: f64,
+    pub ham_k_v: f64,
 }
 
 impl Params {
@@ -139,6 +162,7 @@ impl Params {
             support_shift: default_support_shift(),
             dls_threshold: 0.05,
             dls_max_damping: 0.05,
+            step_down: None,
         }
     }
 }
@@ -166,6 +190,24 @@ impl Params {
             0.0
         } else {
             -self.k_hold * (psi - self.hold_deadband * psi.signum())
+        }
+    }
+
+    /// The values in use on `terrain`: before a step down (the front
+    /// plane's origin, a point of the edge, below the rear plane, the rule
+    /// [`crate::approach::ham_start`] uses too) those of `step_down`, if
+    /// given; otherwise these.
+    pub fn for_terrain(&self, terrain: &crate::Terrain) -> Params {
+        match self.step_down {
+            Some(d) if terrain.p_front[2] < 0.0 => Params {
+                eps_d: d.eps_d,
+                k_v: d.k_v,
+                d_d: d.d_d,
+                d_r: d.d_r,
+                ham_k_v: d.ham_k_v,
+                ..*self
+            },
+            _ => *self,
         }
     }
 
@@ -233,6 +275,26 @@ impl Params {
         ] {
             if !v.is_finite() {
                 return bad(name, format!("must be finite, found {v}"));
+            }
+        }
+        if let Some(d) = self.step_down {
+            for (name, v, low) in [
+                ("step_down.d_d", d.d_d, f64::MIN_POSITIVE),
+                ("step_down.d_r", d.d_r, f64::MIN_POSITIVE),
+                ("step_down.k_v", d.k_v, 0.0),
+                ("step_down.ham_k_v", d.ham_k_v, 0.0),
+                ("step_down.eps_d", d.eps_d, f64::NEG_INFINITY),
+            ] {
+                if !(v.is_finite() && v >= low) {
+                    let what = if low > 0.0 {
+                        "positive"
+                    } else if low == 0.0 {
+                        "not negative"
+                    } else {
+                        "finite"
+                    };
+                    return bad(name, format!("must be finite and {what}, found {v}"));
+                }
             }
         }
         if !(self.joint_filter > 0.0 && self.joint_filter <= 1.0) {

@@ -138,3 +138,58 @@ fn the_observer_warm_up_holds_the_joints() {
         }
     }
 }
+
+/// Before a step down (the front plane's origin below the rear plane) the
+/// controller runs on `step_down`'s five values, before a step up on its
+/// own; a new terrain estimate switches them; without `step_down` nothing
+/// changes.
+#[test]
+fn the_step_down_values_apply_before_a_step_down_only() {
+    use controller::{Params, SetupError, StepDown, Terrain};
+    let down = StepDown {
+        eps_d: -0.14,
+        k_v: 6.0,
+        d_d: 0.1,
+        d_r: 0.12,
+        ham_k_v: 1.0,
+    };
+    let given = Params {
+        dt: 0.05,
+        step_down: Some(down),
+        ..Params::condition1()
+    };
+    let up = Terrain {
+        p_front: [0.595, 0.146, 0.097],
+        theta_front: [-0.107, 0.0, 0.0],
+    };
+    let below = Terrain {
+        p_front: [0.595, 0.146, -0.06],
+        theta_front: [0.0, 0.05, 0.0],
+    };
+    let mut ctl = Controller::new(Paper::new(), given, up).unwrap();
+    assert_eq!(*ctl.params(), given);
+    ctl.set_terrain(below).unwrap();
+    let p = *ctl.params();
+    assert_eq!(
+        (p.eps_d, p.k_v, p.d_d, p.d_r, p.ham_k_v),
+        (-0.14, 6.0, 0.1, 0.12, 1.0)
+    );
+    assert_eq!(
+        (p.dt, p.k_p, p.interpolation_time),
+        (0.05, given.k_p, given.interpolation_time)
+    );
+    ctl.set_terrain(up).unwrap();
+    assert_eq!(*ctl.params(), given);
+    let plain = Params::condition1();
+    let ctl = Controller::new(Paper::new(), plain, below).unwrap();
+    assert_eq!(*ctl.params(), plain);
+    // its values are checked as the others are, by name
+    let bad = Params {
+        step_down: Some(StepDown { d_r: 0.0, ..down }),
+        ..given
+    };
+    match Controller::new(Paper::new(), bad, below) {
+        Err(SetupError::Parameter { name, .. }) => assert_eq!(name, "step_down.d_r"),
+        other => panic!("expected step_down.d_r refused, got {:?}", other.err()),
+    }
+}
