@@ -278,22 +278,26 @@ impl Params {
             }
         }
         if let Some(d) = self.step_down {
-            for (name, v, low) in [
-                ("step_down.d_d", d.d_d, f64::MIN_POSITIVE),
-                ("step_down.d_r", d.d_r, f64::MIN_POSITIVE),
-                ("step_down.k_v", d.k_v, 0.0),
-                ("step_down.ham_k_v", d.ham_k_v, 0.0),
-                ("step_down.eps_d", d.eps_d, f64::NEG_INFINITY),
+            // the same rules as the values they replace
+            for (name, v, rule) in [
+                ("step_down.d_d", d.d_d, "positive"),
+                ("step_down.d_r", d.d_r, "positive"),
+                ("step_down.k_v", d.k_v, "not negative"),
+                ("step_down.ham_k_v", d.ham_k_v, "not negative"),
+                ("step_down.eps_d", d.eps_d, ""),
             ] {
-                if !(v.is_finite() && v >= low) {
-                    let what = if low > 0.0 {
-                        "positive"
-                    } else if low == 0.0 {
-                        "not negative"
+                let holds = match rule {
+                    "positive" => v > 0.0,
+                    "not negative" => v >= 0.0,
+                    _ => true,
+                };
+                if !(v.is_finite() && holds) {
+                    let and = if rule.is_empty() {
+                        String::new()
                     } else {
-                        "finite"
+                        format!(" and {rule}")
                     };
-                    return bad(name, format!("must be finite and {what}, found {v}"));
+                    return bad(name, format!("must be finite{and}, found {v}"));
                 }
             }
         }

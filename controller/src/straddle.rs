@@ -401,24 +401,25 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
 impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>
     Cycle<'_, R, N, NJ, MC>
 {
-    /// The corner floor: where the connection part's centre line crosses the
-    /// edge it must pass at least `r_w` above the higher plane there (the
-    /// edge's corner). The paper keeps the lifted wheels up only through
-    /// `V_2` in the null space; when a wheel is lowered onto a step down
-    /// (the front-end transition's `c_psi_1 -> 0`) the minimal-norm motion
-    /// that holds `r` lowers the wheel behind it as well, and the link
-    /// between them goes through the corner. Where this cycle's motion
-    /// would take the crossing below the floor, its height becomes a row of
-    /// the task (driven to the floor), as the head floor does in the head
-    /// adaptive motion. The centre line is the polyline of the generated
-    /// wheel centres `c_p` and yaw joints `c_m`, every point between the
-    /// resting ends held above the plane it is over (the front plane where
-    /// its `x_f >= 0`, as the terrain is built). Between points `a` (on the
-    /// front plane's side) and `b` (the rear plane's), at `x_a >= 0 > x_b`,
-    /// the line crosses the edge at `s = -x_b / (x_a - x_b)` from `b`,
-    /// its height `z_c = (1 - s) z_b + s z_a` and its gradient the same
-    /// combination of the points' rows of `J_d` and `J_m` (`s` held).
-    /// Returns whether the row was added.
+    /// The corner floor: the connection part's centre line must pass at
+    /// least `r_w` above the terrain: every point between its resting ends
+    /// above the plane under it (the front plane where `x_f >= 0`, as the
+    /// terrain is built), and its crossing of the edge above the higher of
+    /// the two planes there (the edge's corner). The paper keeps the lifted
+    /// wheels up only through `V_2` in the null space; when a wheel is
+    /// lowered onto a step down (the front-end transition's `c_psi_1 -> 0`)
+    /// the minimal-norm motion that holds `r` lowers the wheel behind it as
+    /// well, and the link between them goes through the corner. Where this
+    /// cycle's motion would take the lowest of these below its floor, its
+    /// height becomes a row of the task, driven to the floor, as the head
+    /// floor does in the head adaptive motion.
+    ///
+    /// The centre line is the polyline of the generated wheel centres `c_p`
+    /// and yaw joints `c_m`. Between points `a` (the front plane's side) and
+    /// `b` (the rear plane's), at `x_a >= 0 > x_b`, it crosses the edge at
+    /// `s = -x_b / (x_a - x_b)` from `b`, at height `z_c = (1 - s) z_b + s z_a`;
+    /// the gradient is the same combination of the points' rows of `J_d`
+    /// and `J_m` (`s` held). Returns whether the row was added.
     fn corner_floor(
         &self,
         v: &SVector<f64, 3>,
@@ -429,8 +430,6 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
     ) -> bool {
         let (model, b) = (self.model, &self.ws.bundle);
         let dims = b.dims;
-        // a row more than the connection part has joints would leave (31)
-        // without a solution: the floor then gives way to r and D
         if dims.n_c < 2 {
             return false;
         }
@@ -536,7 +535,8 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         };
         // before a step down a height c_psi_1 fixes takes that row's place
         // (the clearance is the bar, the landing row a means to it); another
-        // one is added while (31) keeps a solution
+        // is added only while (31) keeps a solution (no more rows than
+        // connection joints): else the floor gives way to r and D
         let row = match task.psi_row {
             Some(row) if dependent => row,
             _ if task.rows < ROWS && task.rows < dims.m_c => {
