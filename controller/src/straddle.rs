@@ -469,6 +469,10 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         // wheel off the corner itself, and gives way to nothing
         let step_down = front.origin.z < 0.0;
         let mut consider = |c: FloorRow<N, MC>| {
+            // only a height this cycle would take below its floor can be the row
+            if c.gap >= 0.0 {
+                return;
+            }
             // a height the task's rows already fix (the joint behind the
             // front-end wheel moves with c_psi_1 alone) cannot be a row of its own
             let free = pinv.null_space(&c.g_psi.transpose()).norm();
@@ -514,7 +518,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             consider(candidate(p.z, plane + r_w, w, c));
         }
         let Some(FloorRow {
-            gap,
+            gap: _,
             z,
             floor,
             h1,
@@ -525,9 +529,6 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         else {
             return false;
         };
-        if gap >= 0.0 {
-            return false;
-        }
         let target = if z >= floor {
             (floor - z) / dt
         } else {
