@@ -116,3 +116,22 @@ fn the_corner_floor_keeps_the_links_over_a_step_down_off_its_corner() {
     assert!(floored > 0, "the corner floor never acted");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The seven-wheel robot's families run on the paper's robot's controller
+/// table: `n7_any.toml`'s `[controller]` (with `[controller.step_down]`) is
+/// `paper_any.toml`'s, value for value, so the README's "one set serves
+/// both robots" cannot drift.
+#[test]
+fn the_seven_wheel_robot_runs_on_the_paper_robots_controller_table() {
+    let table = |file: &str| -> toml::Value {
+        let text = std::fs::read_to_string(root().join(file)).unwrap();
+        let t: toml::Table = text.parse().unwrap();
+        t["controller"].clone()
+    };
+    let (paper, n7) = (
+        table("scenarios/paper_any.toml"),
+        table("scenarios/n7_any.toml"),
+    );
+    assert!(paper.get("step_down").is_some());
+    assert_eq!(paper, n7);
+}

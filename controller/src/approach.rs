@@ -179,12 +179,20 @@ impl ApproachPath {
 /// the head and the wheels ahead of it hang over the lower plane, the head
 /// adaptive motion lowers them onto it with wheel `n_h` on the rear plane.
 pub fn ham_start(params_distance: f64, front: &FrontPlane<f64>, geometry: &Geometry) -> f64 {
-    if front.origin.z < 0.0 {
+    if is_step_down(front) {
         let n_h = geometry.head_adaptive_wheels;
         -geometry.link_lengths[..2 * (n_h - 1)].iter().sum::<f64>()
     } else {
         params_distance
     }
+}
+
+/// Whether the terrain is a step down: the front plane's origin, a point of
+/// the edge, lies below the rear plane. The one rule the controller tells
+/// steps down by (the head adaptive motion's start, the step-down values of
+/// [`crate::Params::for_terrain`], the corner floor's priority).
+pub fn is_step_down(front: &FrontPlane<f64>) -> bool {
+    front.origin.z < 0.0
 }
 
 /// The heading `theta` of a robot moving along `f` (the head's `x` axis points

@@ -121,7 +121,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
     /// construction is refused here too, and the old estimate is kept.
     pub fn set_terrain(&mut self, terrain: Terrain) -> Result<(), SetupError> {
         self.model.front = model::front_plane(&terrain)?;
-        self.model.params = self.model.given.for_terrain(&terrain);
+        self.model.params = self.model.given.for_terrain(&self.model.front);
         self.model.terrain = terrain;
         Ok(())
     }

@@ -70,11 +70,12 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
     Model<R, N, NJ, MC>
 {
     pub fn new(robot: R, params: Params, terrain: Terrain) -> Result<Self, SetupError> {
+        let front = front_plane(&terrain)?;
         Ok(Model {
             robot,
             given: params,
-            params: params.for_terrain(&terrain),
-            front: front_plane(&terrain)?,
+            params: params.for_terrain(&front),
+            front,
             terrain,
             rear: FrontPlane::new([0.0; 3], [0.0; 3]),
         })

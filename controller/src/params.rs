@@ -193,13 +193,12 @@ impl Params {
         }
     }
 
-    /// The values in use on `terrain`: before a step down (the front
-    /// plane's origin, a point of the edge, below the rear plane, the rule
-    /// [`crate::approach::ham_start`] uses too) those of `step_down`, if
-    /// given; otherwise these.
-    pub fn for_terrain(&self, terrain: &crate::Terrain) -> Params {
+    /// The values in use on the terrain of `front`: before a step down
+    /// ([`crate::approach::is_step_down`]) those of `step_down`, if given;
+    /// otherwise these.
+    pub fn for_terrain(&self, front: &kinematics::frames::FrontPlane<f64>) -> Params {
         match self.step_down {
-            Some(d) if terrain.p_front[2] < 0.0 => Params {
+            Some(d) if crate::approach::is_step_down(front) => Params {
                 eps_d: d.eps_d,
                 k_v: d.k_v,
                 d_d: d.d_d,

@@ -467,7 +467,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         let mut worst: Option<FloorRow<N, MC>> = None;
         // over a step up the landing row keeps the link behind a landing
         // wheel off the corner itself, and gives way to nothing
-        let step_down = front.origin.z < 0.0;
+        let step_down = crate::approach::is_step_down(front);
         let mut consider = |c: FloorRow<N, MC>| {
             // only a height this cycle would take below its floor can be the row
             if c.gap >= 0.0 {
