@@ -255,28 +255,25 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         let v = model.head_velocity(w_h, w_hd, w_hd_dot);
         // (26)
         let psi_f = triangular_solve(&b.a1, &b.b1, &v, d.n_f);
-        let task = self.task(st, &v, &psi_f);
-        let pinv = DampedPinv::<MC>::new(task.h3, task.rows, p.dls_threshold, p.dls_max_damping)
-            .map_err(|_| ControlError::Numerical("H3-tilde"))?;
-        let b = &self.ws.bundle;
         let ramp = if p.lift_ramp_time > 0.0 {
             ((m.t - st.lift_since) / p.lift_ramp_time).clamp(0.0, 1.0)
         } else {
             1.0
         };
         let l = b.eta * (p.k_v * ramp);
-        // (31)
-        let mut psi_c = pinv.solve(&task.rhs) + pinv.null_space(&l);
-        let mut task = task;
-        let mut pinv = pinv;
+        // (31), again with the corner floor's row when it adds one
+        let solve = |task: &StraddleTask<MC>| {
+            DampedPinv::<MC>::new(task.h3, task.rows, p.dls_threshold, p.dls_max_damping)
+                .map_err(|_| ControlError::Numerical("H3-tilde"))
+                .map(|pinv| (pinv.solve(&task.rhs) + pinv.null_space(&l), pinv))
+        };
+        let mut task = self.task(st, &v, &psi_f);
+        let (mut psi_c, mut pinv) = solve(&task)?;
         let floored = self.corner_floor(&v, &psi_f, &psi_c, &pinv, &mut task);
         if floored {
-            pinv = DampedPinv::<MC>::new(task.h3, task.rows, p.dls_threshold, p.dls_max_damping)
-                .map_err(|_| ControlError::Numerical("H3-tilde"))?;
-            psi_c = pinv.solve(&task.rhs) + pinv.null_space(&l);
+            (psi_c, pinv) = solve(&task)?;
         }
         // (32)
-        let b = &self.ws.bundle;
         let w_r_dot = b.je1 * v + b.je2 * psi_f + b.je3 * psi_c;
         let psi_r = triangular_solve(&b.a2, &b.b2, &w_r_dot, d.n_r);
         let psi_dot = self.joint_rates(st, &psi_f, &psi_c, &psi_r);
@@ -441,16 +438,16 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         let front = &model.front;
         let r_w = model.geometry().wheel_radius;
         let dt = model.params.dt;
+        // w_f's rate from the head's and the front part's (28)
+        let w_f_dot = b.g1 * v + b.g2 * psi_f;
         // a point's (or the crossing's) height, its floor and gradient
         let candidate = |z: f64, floor: f64, g_wf: RowVector3<f64>, g_psi: SMatrix<f64, 1, MC>| {
-            let (h1, h2) = (g_wf * b.g1, g_wf * b.g2);
-            let rate = (h1 * v)[0] + (h2 * psi_f)[0] + (g_psi * psi_c)[0];
+            let rate = (g_wf * w_f_dot)[0] + (g_psi * psi_c)[0];
             FloorRow {
                 gap: z + rate * dt - floor,
                 z,
                 floor,
-                h1,
-                h2,
+                g_wf,
                 g_psi,
                 dependent: false,
             }
@@ -464,11 +461,11 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             }
         };
         let last = 2 * dims.n_c - 2;
-        let mut worst: Option<FloorRow<N, MC>> = None;
+        let mut worst: Option<FloorRow<MC>> = None;
         // over a step up the landing row keeps the link behind a landing
         // wheel off the corner itself, and gives way to nothing
         let step_down = crate::approach::is_step_down(front);
-        let mut consider = |c: FloorRow<N, MC>| {
+        let mut consider = |c: FloorRow<MC>| {
             // only a height this cycle would take below its floor can be the row
             if c.gap >= 0.0 {
                 return;
@@ -521,8 +518,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             gap: _,
             z,
             floor,
-            h1,
-            h2,
+            g_wf,
             g_psi,
             dependent,
         }) = worst
@@ -547,20 +543,19 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             _ => return false,
         };
         task.h3.set_row(row, &g_psi);
-        task.rhs[row] = target - (h1 * v)[0] - (h2 * psi_f)[0];
+        task.rhs[row] = target - (g_wf * w_f_dot)[0];
         true
     }
 }
 
 /// A candidate row of the corner floor: its height `z` now, its `floor`,
 /// by how much this cycle's motion would leave it below (`gap < 0`), and
-/// its task row (`H1~`, `H2~`, `H3~` parts).
-struct FloorRow<const N: usize, const MC: usize> {
+/// its gradient in `w_f` and `psi_c`.
+struct FloorRow<const MC: usize> {
     gap: f64,
     z: f64,
     floor: f64,
-    h1: SMatrix<f64, 1, 3>,
-    h2: SMatrix<f64, 1, N>,
+    g_wf: RowVector3<f64>,
     g_psi: SMatrix<f64, 1, MC>,
     /// Within the span of the task's other rows (see [`INDEPENDENT`]).
     dependent: bool,
