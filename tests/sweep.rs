@@ -74,12 +74,13 @@ fn a_family_below_its_pass_rate_fails_the_command() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// A 6.9 cm step down whose lower plane is rolled 0.117 rad and pitched
-/// 0.102 rad (run 16 of families/paper_down.toml). Each time a wheel is
-/// lowered onto the lower plane the minimal-norm motion lowers the wheel
-/// behind it too: without the corner floor link 6 went 24.7 mm into the
-/// rear plane's corner. With it the run passes every bar (clearance within
-/// -1 mm), and the log shows the floor's row at work.
+/// A 7.3 cm step down whose lower plane is rolled 0.123 rad and pitched
+/// 0.111 rad, with the edge yawed -0.28 rad (run 35 of
+/// families/paper_down.toml). Each time a wheel is lowered onto the lower
+/// plane the minimal-norm motion lowers the wheel behind it too: without
+/// the corner floor link 6 went 3.9 mm into the rear plane's corner. With
+/// it the run passes every bar (clearance within -1 mm), and the log shows
+/// the floor's row at work.
 #[test]
 fn the_corner_floor_keeps_the_links_over_a_step_down_off_its_corner() {
     let dir = std::env::temp_dir().join(format!("snakecross-sweep-corner-{}", std::process::id()));
@@ -88,8 +89,8 @@ fn the_corner_floor_keeps_the_links_over_a_step_down_off_its_corner() {
     std::fs::write(
         &family,
         "scenario = \"scenarios/paper_any.toml\"\noutput = \"unused\"\npass_rate = 1.0\n\
-         [[terrain]]\nheight = -0.0693\nroll = 0.1168\npitch = 0.1016\nedge_yaw = 0.1037\n\
-         distance = 1.472\nheading = -0.4539\n",
+         [[terrain]]\nheight = -0.0730\nroll = 0.1233\npitch = 0.1107\nedge_yaw = -0.2795\n\
+         distance = 0.675\nheading = 0.4044\n",
     )
     .unwrap();
     let out = dir.join("out");

@@ -121,6 +121,10 @@ pub struct StepDown {
     pub d_d: f64,
     pub d_r: f64,
     pub ham_k_v: f64,
+    /// `A` of (46) \[m\]: the head swings less, since the swing bends the
+    /// connection part's yaw joints toward their limits while it straddles
+    /// the corner, and a step down needs no undulation to climb.
+    pub amplitude: f64,
 }
 
 impl Params {
@@ -204,6 +208,7 @@ impl Params {
                 d_d: d.d_d,
                 d_r: d.d_r,
                 ham_k_v: d.ham_k_v,
+                amplitude: d.amplitude,
                 ..*self
             },
             _ => *self,
@@ -283,6 +288,7 @@ impl Params {
                 ("step_down.d_r", d.d_r, "positive"),
                 ("step_down.k_v", d.k_v, "not negative"),
                 ("step_down.ham_k_v", d.ham_k_v, "not negative"),
+                ("step_down.amplitude", d.amplitude, "not negative"),
                 ("step_down.eps_d", d.eps_d, ""),
             ] {
                 let holds = match rule {

@@ -140,7 +140,7 @@ fn the_observer_warm_up_holds_the_joints() {
 }
 
 /// Before a step down (the front plane's origin below the rear plane) the
-/// controller runs on `step_down`'s five values, before a step up on its
+/// controller runs on `step_down`'s six values, before a step up on its
 /// own; a new terrain estimate switches them; without `step_down` nothing
 /// changes.
 #[test]
@@ -152,6 +152,7 @@ fn the_step_down_values_apply_before_a_step_down_only() {
         d_d: 0.1,
         d_r: 0.12,
         ham_k_v: 1.0,
+        amplitude: 0.1,
     };
     let given = Params {
         dt: 0.05,
@@ -171,8 +172,8 @@ fn the_step_down_values_apply_before_a_step_down_only() {
     ctl.set_terrain(below).unwrap();
     let p = *ctl.params();
     assert_eq!(
-        (p.eps_d, p.k_v, p.d_d, p.d_r, p.ham_k_v),
-        (-0.14, 6.0, 0.1, 0.12, 1.0)
+        (p.eps_d, p.k_v, p.d_d, p.d_r, p.ham_k_v, p.amplitude),
+        (-0.14, 6.0, 0.1, 0.12, 1.0, 0.1)
     );
     assert_eq!(
         (p.dt, p.k_p, p.interpolation_time),
