@@ -83,14 +83,47 @@ fn a_family_below_its_pass_rate_fails_the_command() {
 /// the floor's row at work.
 #[test]
 fn the_corner_floor_keeps_the_links_over_a_step_down_off_its_corner() {
-    let dir = std::env::temp_dir().join(format!("snakecross-sweep-corner-{}", std::process::id()));
+    let acted = cycles_flagged(
+        "corner",
+        "height = -0.0730\nroll = 0.1233\npitch = 0.1107\nedge_yaw = -0.2795\n\
+         distance = 0.675\nheading = 0.4044\n",
+        "corner_floor",
+        "straddle",
+    );
+    assert!(acted > 0, "the corner floor never acted");
+}
+
+/// A 3.1 cm step down whose lower plane rises away from the edge (pitched
+/// -0.066 rad, rolled 0.15 rad; run 194 of families/paper_down.toml). The
+/// approach carries the head past the edge at the rear plane's height until
+/// wheel 2 is at it, and the lower plane comes up to meet the front links:
+/// without the overhang's floor link 1 went 15.7 mm into it just before
+/// the head adaptive motion. With it the run passes every bar, and the log
+/// shows the floor lifting during the approach.
+#[test]
+fn the_overhang_floor_keeps_the_head_over_a_rising_lower_plane() {
+    let acted = cycles_flagged(
+        "overhang",
+        "height = -0.0313\nroll = 0.1498\npitch = -0.0655\nedge_yaw = 0.0095\n\
+         distance = 1.400\nheading = -0.0084\n",
+        "head_floor",
+        "approach",
+    );
+    assert!(acted > 0, "the overhang's floor never acted");
+}
+
+/// Run `paper_any.toml` on one listed terrain, assert it passes every bar,
+/// and count the cycles of `phase` whose log column `flag` is 1.
+fn cycles_flagged(name: &str, terrain: &str, flag: &str, phase: &str) -> usize {
+    let dir = std::env::temp_dir().join(format!("snakecross-sweep-{name}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let family = dir.join("family.toml");
     std::fs::write(
         &family,
-        "scenario = \"scenarios/paper_any.toml\"\noutput = \"unused\"\npass_rate = 1.0\n\
-         [[terrain]]\nheight = -0.0730\nroll = 0.1233\npitch = 0.1107\nedge_yaw = -0.2795\n\
-         distance = 0.675\nheading = 0.4044\n",
+        format!(
+            "scenario = \"scenarios/paper_any.toml\"\noutput = \"unused\"\npass_rate = 1.0\n\
+             [[terrain]]\n{terrain}"
+        ),
     )
     .unwrap();
     let out = dir.join("out");
@@ -107,15 +140,16 @@ fn the_corner_floor_keeps_the_links_over_a_step_down_off_its_corner() {
         String::from_utf8_lossy(&o.stderr)
     );
     let log = std::fs::read_to_string(out.join("run001/log.csv")).unwrap();
-    let mut lines = log.lines();
+    let mut lines = log.lines().filter(|l| !l.starts_with('#'));
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let col = header.iter().position(|&h| h == "corner_floor").unwrap();
-    let floored = lines
-        .filter(|l| !l.starts_with('#'))
-        .filter(|l| l.split(',').nth(col) == Some("1"))
+    let col = |h: &str| header.iter().position(|&x| x == h).unwrap();
+    let (f, ph) = (col(flag), col("phase"));
+    let n = lines
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .filter(|v| v[ph] == phase && v[f] == "1")
         .count();
-    assert!(floored > 0, "the corner floor never acted");
     std::fs::remove_dir_all(&dir).ok();
+    n
 }
 
 /// The seven-wheel robot's families run on the paper's robot's controller

@@ -13,7 +13,7 @@ use nalgebra::{SMatrix, SVector};
 /// How far above resting on the rear plane the head is kept in the head
 /// adaptive motion \[m\] (the head floor row of `head_adaptive_command`):
 /// a millimetre, the head pose's noise.
-const HEAD_FLOOR: f64 = 0.001;
+pub(crate) const HEAD_FLOOR: f64 = 0.001;
 
 /// The head adaptive motion's state.
 #[derive(Clone, Copy, Debug)]

@@ -5,7 +5,7 @@
 
 use crate::approach::ApproachPath;
 use crate::error::ControlError;
-use crate::head_adaptive::HeadAdaptive;
+use crate::head_adaptive::{HEAD_FLOOR, HeadAdaptive};
 use crate::head_feedback::HeadFeedback;
 use crate::messages::{Command, Measurement, Phase, Status};
 use crate::model::{Model, Workspace, triangular_solve};
@@ -138,11 +138,86 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         let v_p = model.params.v_p;
         let point = path.at(v_p * (m.t - t0));
         let w_hd_dot = point.per_metre.map(|r| r * v_p);
-        let cmd = self.flat_law(model.rear, point.pose, w_hd_dot, Phase::Approach)?;
+        let mut cmd = self.flat_law(model.rear, point.pose, w_hd_dot, Phase::Approach)?;
+        if crate::approach::is_step_down(&model.front) {
+            self.overhang_floor(w_h, &mut cmd)?;
+        }
         let next = Approach {
             path: Some((path, t0)),
         };
         Ok(Step::Command(cmd, PhaseState::Approach(next)))
+    }
+}
+
+impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>
+    Cycle<'_, R, N, NJ, MC>
+{
+    /// The floor of the overhang: before a step down the approach carries
+    /// the head past the edge at the rear plane's height until wheel
+    /// `n_h - 1` reaches it, and a lower plane that rises away from the edge
+    /// comes up to meet the front links. Where this cycle's command would
+    /// take wheel 1, or the head, over the front plane (`x_f >= 0`) below
+    /// [`HEAD_FLOOR`] above resting on it, a pitch joint lifts it instead of
+    /// being held at zero: joint 4 (at wheel 2) wheel 1 and the links ahead
+    /// of it, then joint 2 (at wheel 1) the head.
+    ///
+    /// Wheel 1's height over the front plane is `d_1` of `r_h`, with its
+    /// generated gradient (the first row of `J_h`, wheel `n_h` fixed). The
+    /// head's changes at `n_f . d p`: the generated `j_z` gives `d z / d psi`,
+    /// and the horizontal part of `d p` is of the order of the pitch angles,
+    /// so its rate is taken as `n_f,z j_z psi_dot`.
+    fn overhang_floor(&mut self, w_h: [f64; 3], cmd: &mut Command<NJ>) -> Result<(), ControlError> {
+        let (model, m) = (self.model, self.m);
+        let head = nalgebra::Vector3::from(m.head_position);
+        if model.front.x_of(&head) < 0.0 {
+            return Ok(());
+        }
+        let p = &model.params;
+        let floor = model.geometry().wheel_radius + HEAD_FLOOR;
+        let n_h = model.geometry().head_adaptive_wheels;
+        let s = model.state(w_h, m.psi, [0.0; 3], None);
+        let b = &mut self.ws.probe;
+        model
+            .robot
+            .evaluate(Config::Straddle { i_fe: n_h, n_c: 2 }, &s, b)?;
+        let w_r = [b.w_f[0], b.w_f[1], b.w_f[2]];
+        let s = model.state([0.0; 3], m.psi, w_r, None);
+        model.robot.evaluate_head(&s, &mut self.ws.head);
+        let hb = &self.ws.head;
+        let n_z = model.front.normal().z;
+        // (height now, its gradient over joints 1 .. 2 n_h, the pitch joint that lifts it)
+        let wheel_1 = (hb.r_h[0], |k: usize| hb.j_h[(0, k)], 3);
+        let head_gradient = |k: usize| n_z * hb.j_z[k];
+        let head_h = model.front.height_of(&head);
+        // Wheel 1 is l_1 + l_2 behind the head: on the run-in the front part
+        // is straight, so along the head link's axis is near enough to tell
+        // the plane under it.
+        let g = model.geometry();
+        let wheel_1_at =
+            head + nalgebra::Vector3::from(m.head_axis) * (g.link_lengths[0] + g.link_lengths[1]);
+        let wheel_1_over = model.front.x_of(&wheel_1_at) >= 0.0;
+        let mut floored = false;
+        let mut lift =
+            |h: f64, grad: &dyn Fn(usize) -> f64, joint: usize, psi_dot: &mut [f64; NJ]| {
+                let rate: f64 = (0..2 * n_h).map(|k| grad(k) * psi_dot[k]).sum();
+                let gain = grad(joint);
+                if h + rate * p.dt >= floor || gain.abs() < 1e-9 {
+                    return;
+                }
+                let wanted = if h >= floor {
+                    (floor - h) / p.dt
+                } else {
+                    p.k_c[0] * (floor - h)
+                };
+                psi_dot[joint] = (wanted - (rate - gain * psi_dot[joint])) / gain;
+                floored = true;
+            };
+        if wheel_1_over {
+            lift(wheel_1.0, &wheel_1.1, wheel_1.2, &mut cmd.psi_dot);
+        }
+        lift(head_h, &head_gradient, 1, &mut cmd.psi_dot);
+        cmd.status.head_floor = floored;
+        Ok(())
     }
 }
 
