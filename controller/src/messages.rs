@@ -132,8 +132,10 @@ record! {
         /// Head adaptive motion: `r_h` and its target.
         pub r_h: [f64; 3] => ["rh_d1_m", "rh_aphi1_rad", "rh_lphi0_rad"],
         pub r_hd: [f64; 3] => ["rhd_d1_m", "rhd_aphi1_rad", "rhd_lphi0_rad"],
-        /// The head's height over the rear plane is a row of the head
-        /// adaptive motion this cycle (its floor; not in the paper).
+        /// A floor acts this cycle (not in the paper): in the head adaptive
+        /// motion the head's height over the rear plane is a row of the task;
+        /// in the approach before a step down a pitch joint lifts wheel 1 or
+        /// the head off the lower plane (the overhang's floor).
         pub head_floor: bool => ["head_floor"],
         /// Smallest singular value of the task matrix (`H3-tilde`, or `J_h`;
         /// none when there is no task, as in (36) and the flat-plane phases:
