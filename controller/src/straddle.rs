@@ -60,6 +60,14 @@ const LANDING_ROW_BEFORE: f64 = 1.5;
 /// the task's other rows: below it the row would make `H3-tilde` singular.
 const INDEPENDENT: f64 = 0.2;
 
+/// The corner floor's horizon \[s\] (at least one cycle): a point becomes a
+/// row once this cycle's motion would take it below its floor within this
+/// time, and it may then come down to the floor no faster than it would
+/// reach it in this time (a velocity damper). With one cycle the row came
+/// too late: the wheel ahead of a link being lowered past the edge drops
+/// 4 cm a second, and the link was already in the corner when it acted.
+const FLOOR_HORIZON: f64 = 0.15;
+
 fn cantilevered<const N: usize, const MC: usize>(b: &kinematics::Bundle<N, MC>) -> bool {
     b.w_f[0] < 0.0
 }
@@ -407,9 +415,9 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
     /// lowered onto a step down (the front-end transition's `c_psi_1 -> 0`)
     /// the minimal-norm motion that holds `r` lowers the wheel behind it as
     /// well, and the link between them goes through the corner. Where this
-    /// cycle's motion would take the lowest of these below its floor, its
-    /// height becomes a row of the task, driven to the floor, as the head
-    /// floor does in the head adaptive motion.
+    /// cycle's motion would take the lowest of these below its floor within
+    /// [`FLOOR_HORIZON`], its height becomes a row of the task, coming down
+    /// to the floor no faster than it would reach it in that time.
     ///
     /// The centre line is the polyline of the generated wheel centres `c_p`
     /// and yaw joints `c_m`. Between points `a` (the front plane's side) and
@@ -437,14 +445,14 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         };
         let front = &model.front;
         let r_w = model.geometry().wheel_radius;
-        let dt = model.params.dt;
+        let horizon = FLOOR_HORIZON.max(model.params.dt);
         // w_f's rate from the head's and the front part's (28)
         let w_f_dot = b.g1 * v + b.g2 * psi_f;
         // a point's (or the crossing's) height, its floor and gradient
         let candidate = |z: f64, floor: f64, g_wf: RowVector3<f64>, g_psi: SMatrix<f64, 1, MC>| {
             let rate = (g_wf * w_f_dot)[0] + (g_psi * psi_c)[0];
             FloorRow {
-                gap: z + rate * dt - floor,
+                gap: z + rate * horizon - floor,
                 z,
                 floor,
                 g_wf,
@@ -526,7 +534,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             return false;
         };
         let target = if z >= floor {
-            (floor - z) / dt
+            (floor - z) / horizon
         } else {
             model.params.k_c[0] * (floor - z)
         };
