@@ -116,14 +116,8 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             model.geometry(),
         );
         if model.front.edge_distance(&head) <= start {
-            // Wheel n_h rests from now on: its pose from the head through the planar chain.
-            let n_h = model.geometry().head_adaptive_wheels;
-            let s = model.state(w_h, m.psi, [0.0; 3], None);
-            let b = &mut self.ws.probe;
-            model
-                .robot
-                .evaluate(Config::Straddle { i_fe: n_h, n_c: 2 }, &s, b)?;
-            let w_r = [b.w_f[0], b.w_f[1], b.w_f[2]];
+            // Wheel n_h rests from now on.
+            let w_r = self.head_adaptive_wheel(w_h)?;
             return Ok(Step::Switch(PhaseState::HeadAdaptive(HeadAdaptive::new(
                 w_r,
             ))));
@@ -152,6 +146,19 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
 impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>
     Cycle<'_, R, N, NJ, MC>
 {
+    /// Wheel `n_h`'s pose `w_r` on the rear plane, from the head at `w_h`
+    /// through the planar chain: the wheel the head adaptive motion fixes.
+    fn head_adaptive_wheel(&mut self, w_h: [f64; 3]) -> Result<[f64; 3], ControlError> {
+        let (model, m) = (self.model, self.m);
+        let n_h = model.geometry().head_adaptive_wheels;
+        let s = model.state(w_h, m.psi, [0.0; 3], None);
+        let b = &mut self.ws.probe;
+        model
+            .robot
+            .evaluate(Config::Straddle { i_fe: n_h, n_c: 2 }, &s, b)?;
+        Ok([b.w_f[0], b.w_f[1], b.w_f[2]])
+    }
+
     /// The floor of the overhang: before a step down the approach carries
     /// the head past the edge at the rear plane's height until wheel
     /// `n_h - 1` reaches it, and a lower plane that rises away from the edge
@@ -175,20 +182,11 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         let p = &model.params;
         let floor = model.geometry().wheel_radius + HEAD_FLOOR;
         let n_h = model.geometry().head_adaptive_wheels;
-        let s = model.state(w_h, m.psi, [0.0; 3], None);
-        let b = &mut self.ws.probe;
-        model
-            .robot
-            .evaluate(Config::Straddle { i_fe: n_h, n_c: 2 }, &s, b)?;
-        let w_r = [b.w_f[0], b.w_f[1], b.w_f[2]];
+        let w_r = self.head_adaptive_wheel(w_h)?;
         let s = model.state([0.0; 3], m.psi, w_r, None);
         model.robot.evaluate_head(&s, &mut self.ws.head);
         let hb = &self.ws.head;
         let n_z = model.front.normal().z;
-        // (height now, its gradient over joints 1 .. 2 n_h, the pitch joint that lifts it)
-        let wheel_1 = (hb.r_h[0], |k: usize| hb.j_h[(0, k)], 3);
-        let head_gradient = |k: usize| n_z * hb.j_z[k];
-        let head_h = model.front.height_of(&head);
         // Wheel 1 is l_1 + l_2 behind the head: on the run-in the front part
         // is straight, so along the head link's axis is near enough to tell
         // the plane under it.
@@ -197,6 +195,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             head + nalgebra::Vector3::from(m.head_axis) * (g.link_lengths[0] + g.link_lengths[1]);
         let wheel_1_over = model.front.x_of(&wheel_1_at) >= 0.0;
         let mut floored = false;
+        // a height now, its gradient over joints 1 .. 2 n_h, the pitch joint that lifts it
         let mut lift =
             |h: f64, grad: &dyn Fn(usize) -> f64, joint: usize, psi_dot: &mut [f64; NJ]| {
                 let rate: f64 = (0..2 * n_h).map(|k| grad(k) * psi_dot[k]).sum();
@@ -213,9 +212,10 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
                 floored = true;
             };
         if wheel_1_over {
-            lift(wheel_1.0, &wheel_1.1, wheel_1.2, &mut cmd.psi_dot);
+            lift(hb.r_h[0], &|k| hb.j_h[(0, k)], 3, &mut cmd.psi_dot);
         }
-        lift(head_h, &head_gradient, 1, &mut cmd.psi_dot);
+        let head_h = model.front.height_of(&head);
+        lift(head_h, &|k| n_z * hb.j_z[k], 1, &mut cmd.psi_dot);
         cmd.status.head_floor = floored;
         Ok(())
     }
