@@ -83,13 +83,13 @@ fn a_family_below_its_pass_rate_fails_the_command() {
 /// the floor's row at work.
 #[test]
 fn the_corner_floor_keeps_the_links_over_a_step_down_off_its_corner() {
-    let acted = cycles_flagged(
+    let log = passing_run(
         "corner",
+        "scenarios/paper_any.toml",
         "height = -0.0730\nroll = 0.1233\npitch = 0.1107\nedge_yaw = -0.2795\n\
          distance = 0.675\nheading = 0.4044\n",
-        "corner_floor",
-        "straddle",
     );
+    let acted = cycles_flagged(&log, "corner_floor", "straddle");
     assert!(acted > 0, "the corner floor never acted");
 }
 
@@ -102,26 +102,43 @@ fn the_corner_floor_keeps_the_links_over_a_step_down_off_its_corner() {
 /// shows the floor lifting during the approach.
 #[test]
 fn the_overhang_floor_keeps_the_head_over_a_rising_lower_plane() {
-    let acted = cycles_flagged(
+    let log = passing_run(
         "overhang",
+        "scenarios/paper_any.toml",
         "height = -0.0313\nroll = 0.1498\npitch = -0.0655\nedge_yaw = 0.0095\n\
          distance = 1.400\nheading = -0.0084\n",
-        "head_floor",
-        "approach",
     );
+    let acted = cycles_flagged(&log, "head_floor", "approach");
     assert!(acted > 0, "the overhang's floor never acted");
 }
 
-/// Run `paper_any.toml` on one listed terrain, assert it passes every bar,
-/// and count the cycles of `phase` whose log column `flag` is 1.
-fn cycles_flagged(name: &str, terrain: &str, flag: &str, phase: &str) -> usize {
+/// A 7.8 cm step down for the seven-wheel robot (run 76 of
+/// families/n7.toml). Lowering the front onto it while the lifting term
+/// raises wheel 2 folds the front part: without the head adaptive motion's
+/// joint guard pitch joint 4 reached its limit, the command was scaled to
+/// nothing from then on, and the robot stayed at the edge for the rest of
+/// the run (4774 cycles angle-limited). With it the run crosses and passes
+/// every bar, no joint limit bound.
+#[test]
+fn the_joint_guard_keeps_the_head_adaptive_motion_moving_onto_a_deep_step() {
+    passing_run(
+        "guard",
+        "scenarios/n7_any.toml",
+        "height = -0.0782\nroll = -0.1337\npitch = -0.0455\nedge_yaw = 0.0201\n\
+         distance = 1.151\nheading = 0.4950\n",
+    );
+}
+
+/// Run `scenario` on one listed terrain, assert it passes every bar, and
+/// return its log.
+fn passing_run(name: &str, scenario: &str, terrain: &str) -> String {
     let dir = std::env::temp_dir().join(format!("snakecross-sweep-{name}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let family = dir.join("family.toml");
     std::fs::write(
         &family,
         format!(
-            "scenario = \"scenarios/paper_any.toml\"\noutput = \"unused\"\npass_rate = 1.0\n\
+            "scenario = \"{scenario}\"\noutput = \"unused\"\npass_rate = 1.0\n\
              [[terrain]]\n{terrain}"
         ),
     )
@@ -140,16 +157,20 @@ fn cycles_flagged(name: &str, terrain: &str, flag: &str, phase: &str) -> usize {
         String::from_utf8_lossy(&o.stderr)
     );
     let log = std::fs::read_to_string(out.join("run001/log.csv")).unwrap();
+    std::fs::remove_dir_all(&dir).ok();
+    log
+}
+
+/// The cycles of `phase` in `log` whose column `flag` is 1.
+fn cycles_flagged(log: &str, flag: &str, phase: &str) -> usize {
     let mut lines = log.lines().filter(|l| !l.starts_with('#'));
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     let col = |h: &str| header.iter().position(|&x| x == h).unwrap();
     let (f, ph) = (col(flag), col("phase"));
-    let n = lines
+    lines
         .map(|l| l.split(',').collect::<Vec<_>>())
         .filter(|v| v[ph] == phase && v[f] == "1")
-        .count();
-    std::fs::remove_dir_all(&dir).ok();
-    n
+        .count()
 }
 
 /// The seven-wheel robot's families run on the paper's robot's controller

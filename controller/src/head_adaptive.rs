@@ -15,6 +15,10 @@ use nalgebra::{SMatrix, SVector};
 /// a millimetre, the head pose's noise.
 pub(crate) const HEAD_FLOOR: f64 = 0.001;
 
+/// The share of `psi_lim` a joint of the head adaptive motion is held at
+/// (the joint guard of `head_adaptive_command`).
+const JOINT_GUARD: f64 = 0.9;
+
 /// The head adaptive motion's state.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct HeadAdaptive {
@@ -119,15 +123,46 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             .edge_distance(&nalgebra::Vector3::from(m.head_position))
             > 0.0;
         let floored = over_rear && z_next < floor;
+        let mut rows = 3;
         if floored {
-            j_h.set_row(3, &head.j_z.transpose());
-            let mut y = y;
-            y[3] = if head.z >= floor {
+            j_h.set_row(rows, &head.j_z.transpose());
+            y[rows] = if head.z >= floor {
                 (floor - head.z) / p.dt
             } else {
                 k[0] * (floor - head.z)
             };
-            (rates, pinv) = solve(j_h, 4, &y)?;
+            rows += 1;
+            (rates, pinv) = solve(j_h, rows, &y)?;
+        }
+        // The joint guard: lowering the front onto a deep step down while the
+        // lifting term raises wheel 2 folds the front part, and the uniform
+        // scaling that keeps every joint within psi_lim then stops the whole
+        // motion for good (the seven-wheel robot's pitch joint 4 on 7-8 cm
+        // steps). Where this cycle's motion would take a joint past
+        // JOINT_GUARD psi_lim within the corner floor's horizon, the joint
+        // that would pass it most becomes a row, coming to that angle no
+        // faster than it would reach it in that time; the other joints go on.
+        let guard = JOINT_GUARD * model.geometry().joint_limit;
+        let horizon = crate::straddle::FLOOR_HORIZON.max(p.dt);
+        let guarded = (0..2 * n_h)
+            .map(|q| (q, (m.psi[q] + rates[q] * horizon).abs() - guard))
+            .filter(|&(_, over)| over > 0.0)
+            .max_by(|a, b| a.1.total_cmp(&b.1));
+        if let Some((q, _)) = guarded
+            && rows < ROWS
+            && rows < 2 * n_h
+        {
+            let mut row = SMatrix::<f64, 1, NJ>::zeros();
+            row[q] = 1.0;
+            j_h.set_row(rows, &row);
+            let error = guard * m.psi[q].signum() - m.psi[q];
+            y[rows] = if m.psi[q].abs() <= guard {
+                error / horizon
+            } else {
+                k[0] * error
+            };
+            rows += 1;
+            (rates, pinv) = solve(j_h, rows, &y)?;
         }
         let mut psi_dot = [0.0; NJ];
         psi_dot[..2 * n_h].copy_from_slice(&rates.as_slice()[..2 * n_h]);

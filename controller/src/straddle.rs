@@ -66,7 +66,7 @@ const INDEPENDENT: f64 = 0.2;
 /// reach it in this time (a velocity damper). With one cycle the row came
 /// too late: the wheel ahead of a link being lowered past the edge drops
 /// 4 cm a second, and the link was already in the corner when it acted.
-const FLOOR_HORIZON: f64 = 0.15;
+pub(crate) const FLOOR_HORIZON: f64 = 0.15;
 
 fn cantilevered<const N: usize, const MC: usize>(b: &kinematics::Bundle<N, MC>) -> bool {
     b.w_f[0] < 0.0
