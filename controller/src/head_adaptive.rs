@@ -6,7 +6,7 @@ use crate::messages::{Command, Phase, Status};
 use crate::model::Model;
 use crate::phase::{Cycle, PhaseState, Step};
 use crate::pinv::{DampedPinv, R as ROWS};
-use crate::target::Ramp;
+use crate::target::{Ramp, floor_rate};
 use kinematics::RobotKinematics;
 use nalgebra::{SMatrix, SVector};
 
@@ -126,19 +126,14 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         let mut rows = 3;
         if floored {
             j_h.set_row(rows, &head.j_z.transpose());
-            y[rows] = if head.z >= floor {
-                (floor - head.z) / p.dt
-            } else {
-                k[0] * (floor - head.z)
-            };
+            y[rows] = floor_rate(head.z - floor, p.dt, k[0]);
             rows += 1;
             (rates, pinv) = solve(j_h, rows, &y)?;
         }
         // The joint guard: lowering the front onto a deep step down while the
-        // lifting term raises wheel 2 folds the front part, and the uniform
+        // lifting term raises wheel 2 can fold the front part, and the uniform
         // scaling that keeps every joint within psi_lim then stops the whole
-        // motion for good (the seven-wheel robot's pitch joint 4 on 7-8 cm
-        // steps). Where this cycle's motion would take a joint past
+        // motion for good. Where this cycle's motion would take a joint past
         // JOINT_GUARD psi_lim within the corner floor's horizon, the joint
         // that would pass it most becomes a row, coming to that angle no
         // faster than it would reach it in that time; the other joints go on.
@@ -155,12 +150,8 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             let mut row = SMatrix::<f64, 1, NJ>::zeros();
             row[q] = 1.0;
             j_h.set_row(rows, &row);
-            let error = guard * m.psi[q].signum() - m.psi[q];
-            y[rows] = if m.psi[q].abs() <= guard {
-                error / horizon
-            } else {
-                k[0] * error
-            };
+            // the angle's rate from its margin's, inside the guard on its side
+            y[rows] = -m.psi[q].signum() * floor_rate(guard - m.psi[q].abs(), horizon, k[0]);
             rows += 1;
             (rates, pinv) = solve(j_h, rows, &y)?;
         }

@@ -11,7 +11,7 @@ use crate::messages::{Command, Measurement, Phase, Status};
 use crate::model::{Model, Workspace, triangular_solve};
 use crate::params::Params;
 use crate::straddle::Straddling;
-use crate::target::{SwingClock, head_trajectory};
+use crate::target::{SwingClock, floor_rate, head_trajectory};
 use kinematics::frames::FrontPlane;
 use kinematics::{Config, RobotKinematics};
 
@@ -203,11 +203,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
                 if h + rate * p.dt >= floor || gain.abs() < 1e-9 {
                     return;
                 }
-                let wanted = if h >= floor {
-                    (floor - h) / p.dt
-                } else {
-                    p.k_c[0] * (floor - h)
-                };
+                let wanted = floor_rate(h - floor, p.dt, p.k_c[0]);
                 psi_dot[joint] = (wanted - (rate - gain * psi_dot[joint])) / gain;
                 floored = true;
             };

@@ -6,7 +6,7 @@ use crate::messages::{Command, ConnectionVariable, Phase, Status};
 use crate::model::{Model, triangular_solve};
 use crate::phase::{Cycle, OnFront, PhaseState, Step};
 use crate::pinv::{DampedPinv, R as ROWS, condition_from_gram};
-use crate::target::{Ramp, SwingClock, angle_error, head_trajectory};
+use crate::target::{Ramp, SwingClock, angle_error, floor_rate, head_trajectory};
 use kinematics::{Config, RobotKinematics};
 use nalgebra::{Matrix3, RowVector3, SMatrix, SVector};
 
@@ -63,9 +63,9 @@ const INDEPENDENT: f64 = 0.2;
 /// The corner floor's horizon \[s\] (at least one cycle): a point becomes a
 /// row once this cycle's motion would take it below its floor within this
 /// time, and it may then come down to the floor no faster than it would
-/// reach it in this time (a velocity damper). With one cycle the row came
-/// too late: the wheel ahead of a link being lowered past the edge drops
-/// 4 cm a second, and the link was already in the corner when it acted.
+/// reach it in this time (a velocity damper). With one cycle the row comes
+/// too late where a front-end transition lowers a wheel past the edge
+/// quickly: the link behind it is in the corner before the row acts.
 pub(crate) const FLOOR_HORIZON: f64 = 0.15;
 
 fn cantilevered<const N: usize, const MC: usize>(b: &kinematics::Bundle<N, MC>) -> bool {
@@ -533,11 +533,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         else {
             return false;
         };
-        let target = if z >= floor {
-            (floor - z) / horizon
-        } else {
-            model.params.k_c[0] * (floor - z)
-        };
+        let target = floor_rate(z - floor, horizon, model.params.k_c[0]);
         // before a step down a height c_psi_1 fixes takes that row's place
         // (the clearance is the bar, the landing row a means to it); another
         // is added only while (31) keeps a solution (no more rows than

@@ -1,4 +1,5 @@
-//! Targets: the head trajectory (46) and linear interpolation after switches.
+//! Targets: the head trajectory (46), linear interpolation after switches,
+//! and the rate at which a floor's row approaches its bound.
 
 use crate::params::Params;
 
@@ -158,6 +159,17 @@ pub fn head_trajectory(
 }
 
 /// `a - b` for angles, in `(-pi, pi]`.
+/// The rate a floor's row asks of `margin`, a height above its floor (or an
+/// angle inside its bound): above it, to come down to the floor no faster
+/// than it would reach it in `horizon`; below it, back up at `gain`.
+pub(crate) fn floor_rate(margin: f64, horizon: f64, gain: f64) -> f64 {
+    if margin >= 0.0 {
+        -margin / horizon
+    } else {
+        -gain * margin
+    }
+}
+
 pub fn angle_error(a: f64, b: f64) -> f64 {
     let two_pi = 2.0 * std::f64::consts::PI;
     let d = (a - b).rem_euclid(two_pi);
