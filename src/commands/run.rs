@@ -47,7 +47,15 @@ pub fn run_scenario(sc: &Scenario, report_only: bool) -> Result<()> {
         &sc.bars,
         sc.setup.geometry.joint_limit,
     );
-    let summary = result.metrics.summary(&sc.setup.geometry) + &verdict.text();
+    let mut summary = result.metrics.summary(&sc.setup.geometry);
+    if !result.estimates.is_empty() {
+        use snakecross::sim::{plot, sensing};
+        summary += &sensing::summary(&result.estimates);
+        sensing::write_csv(&sc.output.join("estimate.csv"), &result.estimates)?;
+        plot::estimate(&sc.output.join("estimate.svg"), &result.estimates)
+            .map_err(|e| anyhow::anyhow!("plotting: {e}"))?;
+    }
+    summary += &verdict.text();
     write_summary_and_plots(sc, &result.rows, &summary)?;
     // an interrupted run ends cleanly: its verdict is reported, not enforced
     let interrupted = result.ended == "interrupted";

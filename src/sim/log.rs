@@ -16,6 +16,11 @@ pub struct Row {
     /// The joint rates commanded \[rad/s\].
     pub command: Vec<f64>,
     pub plant: PlantState,
+    /// The terrain the controller used this cycle where it differs from the
+    /// true one by more than a given error: a run with a range sensor
+    /// (`None`: the scenario's own `[terrain]`, plus any `[faults]` error).
+    /// Head tracking is measured in its axes. Not in `log.csv`.
+    pub terrain_in_use: Option<controller::Terrain>,
 }
 
 /// What the plant measured this cycle, before any fault: the true head
@@ -62,6 +67,7 @@ impl Row {
                 psi: vec![0.0; joints],
             },
             command: vec![0.0; joints],
+            terrain_in_use: None,
             plant: PlantState {
                 min_clearance: 0.0,
                 clearance_link: 0,

@@ -138,7 +138,11 @@ pub fn measure(g: &Geometry, front: &FrontPlane<f64>, rows: &[Row], settle_time:
             m.reached_front_at = Some(row.t);
         }
         if s.phase.tracks_head_on_front() {
-            tracking.add(front, &body, s.w_hd);
+            // the target is in the axes of the front plane the controller used
+            let used = row
+                .terrain_in_use
+                .map(|t| FrontPlane::new(t.p_front, t.theta_front));
+            tracking.add(used.as_ref().unwrap_or(front), &body, s.w_hd);
         }
         // contact error at the end of each interval between switches
         let key = |r: &Row| {

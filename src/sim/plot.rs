@@ -492,3 +492,55 @@ pub fn fault_table(path: &Path, bars: &[FaultBar]) -> Res {
     root.present()?;
     Ok(())
 }
+
+const ESTIMATE: Labels = Labels {
+    target: "reported 1 sigma (latest)",
+    measured: "error of the estimate in use",
+};
+
+/// The terrain estimate against time: the error of the terrain the
+/// controller uses (the told one's until an estimate is given) beside the
+/// uncertainty the estimator reports; phase switches marked.
+pub fn estimate(path: &Path, rows: &[super::sensing::EstimateRow]) -> Res {
+    type Pick = fn(&super::sensing::EstimateError) -> f64;
+    type Sigma = fn(&estimator::Uncertainty) -> Option<f64>;
+    let panel =
+        |title: &'static str, unit: &'static str, scale: f64, err: Pick, sigma: Sigma| Panel {
+            title,
+            unit,
+            measured: rows
+                .iter()
+                .filter(|r| r.latest.is_some() || r.given)
+                .map(|r| (r.t, err(&r.in_use_error) * scale))
+                .collect(),
+            target: rows
+                .iter()
+                .filter_map(|r| r.latest.and_then(|l| sigma(&l.2)).map(|s| (r.t, s * scale)))
+                .collect(),
+        };
+    let deg = 180.0 / std::f64::consts::PI;
+    let panels = [
+        panel(
+            "front plane height at the edge",
+            "mm",
+            1e3,
+            |e| e.height,
+            |u| Some(u.height),
+        ),
+        panel("edge position", "mm", 1e3, |e| e.edge, |u| Some(u.edge)),
+        panel("front plane tilt", "deg", deg, |e| e.tilt, |u| u.tilt),
+        panel("edge direction", "deg", deg, |e| e.yaw, |u| Some(u.yaw)),
+    ];
+    let switches: Vec<f64> = rows
+        .windows(2)
+        .filter(|w| w[0].phase != w[1].phase)
+        .map(|w| w[1].t)
+        .collect();
+    draw_labelled(
+        path,
+        "terrain estimate from the head's range sensor",
+        &panels,
+        &switches,
+        &ESTIMATE,
+    )
+}

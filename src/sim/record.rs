@@ -91,6 +91,7 @@ pub fn read(sc: &Scenario, path: &Path) -> Result<Record> {
         };
         last = status;
         let mut row = Row {
+            terrain_in_use: None,
             t: c.t,
             status,
             measurement: Sensed {

@@ -23,6 +23,8 @@ pub struct RunResult {
     pub metrics: Metrics,
     /// How the run ended: `complete`, `interrupted`, or the controller's error.
     pub ended: String,
+    /// The terrain estimate of each cycle (with a `[sensor]` only).
+    pub estimates: Vec<super::sensing::EstimateRow>,
 }
 
 /// Options of a run beyond the scenario file.
@@ -104,6 +106,7 @@ impl Runner<'_> {
         let report = plant.advance_with_slip(&moved, dt, sc.simulation.substeps, &support, slip);
         let r1 = body.frame(1);
         Row {
+            terrain_in_use: None,
             t,
             status: cmd.status,
             measurement: Sensed {
@@ -138,7 +141,13 @@ impl RobotVisitor for Runner<'_> {
         let mut plant = Plant::from_scenario(sc);
         let mut sensors = Sensors::<NJ>::new(&sc.faults);
         let params = sc.setup.params;
-        let mut ctl = Controller::<_, N, NJ, MC>::new(robot, params, sc.terrain_estimate())?;
+        let told = sc.terrain_estimate();
+        let mut ctl = Controller::<_, N, NJ, MC>::new(robot, params, told)?;
+        let mut sensing = sc
+            .sensor
+            .as_ref()
+            .map(|s| super::sensing::Sensing::new(s, params.dt));
+        let mut status = controller::Status::new(ctl.phase());
         let mut writer = if self.options.write {
             std::fs::create_dir_all(&sc.output)
                 .with_context(|| format!("creating {}", sc.output.display()))?;
@@ -157,14 +166,29 @@ impl RobotVisitor for Runner<'_> {
             }
             let t = super::log::on_grid(cycle as f64 * params.dt);
             let meas = plant.measurement::<NJ>(t);
-            let cmd = match ctl.step(&sensors.seen(&sc.faults, meas, t)) {
+            let seen = sensors.seen(&sc.faults, meas, t);
+            if let Some(sensing) = sensing.as_mut() {
+                let body = plant.body();
+                let r1 = *body.frame(1);
+                if let Some(estimate) =
+                    sensing.cycle(g, &front, body.head(), &r1, &seen, &status, &told)
+                {
+                    // a refused estimate leaves the one in use
+                    let _ = ctl.set_terrain(estimate);
+                }
+            }
+            let cmd = match ctl.step(&seen) {
                 Ok(c) => c,
                 Err(e) => {
                     ended = format!("controller error at t = {t:.1} s: {e}");
                     break;
                 }
             };
-            let row = self.advance::<N, NJ>(&mut plant, &front, &meas, &cmd);
+            status = cmd.status;
+            let mut row = self.advance::<N, NJ>(&mut plant, &front, &meas, &cmd);
+            if sensing.is_some() {
+                row.terrain_in_use = Some(*ctl.terrain());
+            }
             if let Some(w) = writer.as_mut() {
                 w.write(&row)?;
             }
@@ -181,6 +205,7 @@ impl RobotVisitor for Runner<'_> {
             rows,
             metrics,
             ended,
+            estimates: sensing.map(|s| s.rows).unwrap_or_default(),
         })
     }
 }

@@ -6,6 +6,7 @@
 //! fields marked optional in `scenarios/condition1.toml`.
 
 use super::faults::Faults;
+use super::range_sensor::SensorConfig;
 use super::verdict::{Bars, BarsFile};
 use crate::setup::{Kind, Setup, hint};
 use controller::{Params, Terrain};
@@ -25,6 +26,8 @@ struct ScenarioFile {
     simulation: Simulation,
     #[serde(default)]
     faults: Faults,
+    #[serde(default)]
+    sensor: Option<SensorConfig>,
     #[serde(default)]
     bars: BarsFile,
     #[serde(default)]
@@ -93,6 +96,9 @@ pub struct Scenario {
     pub simulation: Simulation,
     /// Injected faults (none by default).
     pub faults: Faults,
+    /// The range sensor on the head: with it the controller is told only
+    /// that a step lies ahead, and the terrain is estimated from its scans.
+    pub sensor: Option<SensorConfig>,
     /// The bars a kinematic run of it is judged by, and a physics plant's record.
     pub bars: Bars,
     pub physics_bars: Bars,
@@ -119,8 +125,12 @@ impl Scenario {
     }
 
     /// The terrain as the controller is told it: the true one plus the
-    /// `[faults]` estimate error, if any.
+    /// `[faults]` estimate error, if any; with a `[sensor]`, only that a
+    /// step lies ahead ([`told_terrain`]).
     pub fn terrain_estimate(&self) -> Terrain {
+        if let Some(sensor) = &self.sensor {
+            return told_terrain(self.initial.head, self.initial.heading, sensor.step_within);
+        }
         let (t, f) = (&self.setup.terrain, &self.faults);
         Terrain {
             p_front: std::array::from_fn(|i| t.p_front[i] + f.p_front_error[i]),
@@ -144,7 +154,17 @@ impl Scenario {
             ));
         }
         let setup = Setup::new(file, text, root, raw.robot, raw.terrain, raw.controller)?;
-        let initial = raw.initial.resolve(&setup).map_err(|(k, r)| at(k, r))?;
+        if let Some(sensor) = &raw.sensor {
+            sensor.check().map_err(|(k, r)| at(&k, r))?;
+        }
+        let told = raw
+            .sensor
+            .as_ref()
+            .map(|s| told_terrain(raw.initial.head, raw.initial.heading, s.step_within));
+        let initial = raw
+            .initial
+            .resolve(&setup, told)
+            .map_err(|(k, r)| at(k, r))?;
         initial
             .check_on_terrain(&setup)
             .map_err(|(k, r)| at(k, r))?;
@@ -167,9 +187,22 @@ impl Scenario {
             initial,
             simulation: raw.simulation,
             faults: raw.faults,
+            sensor: raw.sensor,
             bars: raw.bars.over(Bars::kinematic()),
             physics_bars: raw.physics_bars.over(Bars::physics()),
         })
+    }
+}
+
+/// What a robot with a range sensor is told: a level step (height zero)
+/// whose edge lies `within` ahead of the head at `head`, across its
+/// initial `heading`. The estimate replaces it once the scans show the step.
+pub fn told_terrain(head: [f64; 2], heading: f64, within: f64) -> Terrain {
+    // the head's x axis points backward: the robot moves along -[cos, sin]
+    let (s, c) = heading.sin_cos();
+    Terrain {
+        p_front: [head[0] - within * c, head[1] - within * s, 0.0],
+        theta_front: [0.0, 0.0, (-s).atan2(-c)],
     }
 }
 
@@ -185,8 +218,9 @@ fn finite(key: &'static str, v: &[f64]) -> Result<(), Refusal> {
 }
 
 impl InitialFile {
-    /// The initial joint angles: given, along the approach's wave, or straight.
-    fn resolve(self, setup: &Setup) -> Result<Initial, Refusal> {
+    /// The initial joint angles: given, along the approach's wave (to the
+    /// edge of the terrain the controller is told), or straight.
+    fn resolve(self, setup: &Setup, told: Option<Terrain>) -> Result<Initial, Refusal> {
         let g = &setup.geometry;
         finite("initial.head", &self.head)?;
         finite("initial.heading", &[self.heading])?;
@@ -197,7 +231,7 @@ impl InitialFile {
             (false, None) => self.psi,
             (true, Some(Shape::Straight)) => vec![0.0; g.joints()],
             (true, Some(Shape::Wave) | None) => {
-                let t = &setup.terrain;
+                let t = told.unwrap_or(setup.terrain);
                 let front = kinematics::frames::FrontPlane::new(t.p_front, t.theta_front);
                 let head = [self.head[0], self.head[1], self.heading];
                 let stop =

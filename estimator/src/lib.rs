@@ -1,0 +1,666 @@
+//! The terrain estimator: the front plane and its edge (`p_front`,
+//! `theta_front` of docs/model.md §2) measured by the robot itself, from
+//! the range scans of a sensor on its head and, once wheels rest on the
+//! front plane, from their contacts.
+//!
+//! The paper (*Motion control of a snake robot moving between two
+//! non-parallel planes*) takes the planes as given and names an unknown
+//! environment as its open problem; it suggests a laser range finder on the
+//! head. This crate needs neither the controller's
+//! loop nor the simulation: give it scans ([`TerrainEstimator::add_scan`]),
+//! contacts ([`TerrainEstimator::add_contact`]), and ask for an
+//! [`Estimate`] whenever a new one is wanted. Its buffers are sized once, at
+//! construction; adding and estimating allocate nothing.
+//!
+//! The world frame is the rear plane's (its `z = 0`), as the head pose is
+//! measured in it. Each scan point is the rear plane's (within `tolerance`
+//! of `z = 0`) or a candidate of the rest. From the candidates:
+//!
+//! - the **front plane**: RANSAC over the candidates and the contacts,
+//!   among planes tilted at most 45° (the controller's limit), then
+//!   weighted total least squares over its inliers;
+//! - the **riser** of a step up: the candidates above the rear plane and
+//!   below the front one, fitted the same way among planes tilted more than
+//!   45°; the edge is where it meets the front plane;
+//! - the **end of the rear plane** of a step down: the rear plane's last
+//!   point before a ray that falls past it (in one scan, or one ray from one
+//!   scan to the next), halfway to where that ray would have met `z = 0`;
+//!   a line through these samples (RANSAC, then least squares); the edge is
+//!   where the vertical plane through it meets the front plane;
+//! - before the head rises above a step up, the front plane is out of
+//!   sight: the riser's top (the last riser point of a scan before a ray
+//!   that passes over it) gives the edge line, and the front plane is taken
+//!   through it with its `x_f` axis horizontal (its tilt across the edge is
+//!   then unknown: [`Uncertainty::tilt`] is `None`).
+
+mod line;
+mod plane;
+mod rng;
+
+use controller::Terrain;
+use nalgebra::{Matrix3, Vector2, Vector3};
+use plane::{Plane, Search, Weighted};
+use rng::SplitMix64;
+
+/// How the estimator reads scans and fits planes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Config {
+    /// Readings at or beyond this range are no return \[m\].
+    pub range_max: f64,
+    /// Standard deviation of a range reading \[m\].
+    pub range_noise: f64,
+    /// Largest distance of an inlier from its plane or line \[m\].
+    pub tolerance: f64,
+    /// Scan points kept (the oldest are replaced).
+    pub capacity: usize,
+    /// RANSAC draws per fit.
+    pub iterations: usize,
+    /// Largest gap between the two points that bracket an edge sample \[m\].
+    pub max_spacing: f64,
+    /// A contact's weight in the front plane's fit, relative to a scan point's.
+    pub contact_weight: f64,
+    pub seed: u64,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Config {
+            range_max: 2.0,
+            range_noise: 0.005,
+            tolerance: 0.015,
+            capacity: 3000,
+            iterations: 150,
+            max_spacing: 0.02,
+            contact_weight: 4.0,
+            seed: 1,
+        }
+    }
+}
+
+/// One ray of a scan: where it starts, its unit direction (world frame)
+/// and the range read along it (`NaN`: a dropout; `>= range_max`: no return).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ray {
+    pub origin: [f64; 3],
+    pub direction: [f64; 3],
+    pub range: f64,
+}
+
+/// What the estimate rests on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Seen {
+    /// The front plane and the riser of a step up.
+    StepUp,
+    /// The front plane and the end of the rear plane of a step down.
+    StepDown,
+    /// The riser of a step up and its top only: the front plane's tilt
+    /// across the edge is assumed zero.
+    RiserTop,
+}
+
+/// One standard deviation of the estimate, from the fits' residuals.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Uncertainty {
+    /// Of the front plane's height at `p_front`, along its normal \[m\].
+    pub height: f64,
+    /// Of the front plane's normal \[rad\] (`None`: not observed).
+    pub tilt: Option<f64>,
+    /// Of the edge's horizontal position at `p_front` \[m\].
+    pub edge: f64,
+    /// Of the edge's direction \[rad\].
+    pub yaw: f64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Estimate {
+    pub terrain: Terrain,
+    pub seen: Seen,
+    pub sigma: Uncertainty,
+    /// Inliers of the front plane (scan points and contacts) and samples of the edge.
+    pub front_points: usize,
+    pub edge_points: usize,
+}
+
+/// A ring of at most `capacity` items, the oldest replaced first.
+#[derive(Clone, Debug)]
+struct Ring<T> {
+    items: Vec<T>,
+    next: usize,
+}
+
+impl<T: Copy> Ring<T> {
+    fn new(capacity: usize) -> Self {
+        Ring {
+            items: Vec::with_capacity(capacity.max(1)),
+            next: 0,
+        }
+    }
+
+    fn push(&mut self, item: T) {
+        if self.items.len() < self.items.capacity() {
+            self.items.push(item);
+        } else {
+            self.items[self.next] = item;
+            self.next = (self.next + 1) % self.items.len();
+        }
+    }
+}
+
+/// Where a ray's reading lies.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Reading {
+    /// A dropout: nothing known.
+    Unknown,
+    /// No return within range.
+    Open,
+    /// On the rear plane, above it, below it.
+    Rear(Vector3<f64>),
+    Above(Vector3<f64>),
+    Below(Vector3<f64>),
+}
+
+/// A riser-top candidate: the last point of a scan on the riser, and the
+/// next ray, which passed over it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Top {
+    point: Vector3<f64>,
+    origin: Vector3<f64>,
+    direction: Vector3<f64>,
+}
+
+/// The plane through the edge that bounds the front plane: the riser of a
+/// step up, or the vertical plane through the end of the rear plane of a
+/// step down (a line of samples).
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum EdgePlane {
+    Riser(Plane),
+    RearEnd(line::Line),
+}
+
+impl EdgePlane {
+    fn plane(&self) -> Plane {
+        match self {
+            EdgePlane::Riser(p) => *p,
+            EdgePlane::RearEnd(l) => Plane {
+                point: Vector3::new(l.point.x, l.point.y, 0.0),
+                normal: Vector3::new(-l.direction.y, l.direction.x, 0.0),
+                axes: [Vector3::zeros(); 2],
+                spread: [l.spread, 0.0],
+                rms: l.rms,
+                weight: l.inliers as f64,
+                inliers: l.inliers,
+            },
+        }
+    }
+}
+
+/// The estimator (see the crate's documentation).
+#[derive(Clone, Debug)]
+pub struct TerrainEstimator {
+    config: Config,
+    /// Scan points off the rear plane: on the front plane of the last
+    /// estimate (beyond its edge), and the rest (riser, or not yet known).
+    front_points: Ring<Weighted>,
+    points: Ring<Weighted>,
+    /// The last estimate's front plane and edge, to sort new points by.
+    sorter: Option<(Plane, Vector3<f64>, Vector3<f64>)>,
+    /// Each ray's last kept point: a ray that reads the same spot again
+    /// (the robot at rest) adds nothing.
+    kept: Vec<Vector3<f64>>,
+    contacts: Ring<Weighted>,
+    frontier: Ring<Vector2<f64>>,
+    tops: Ring<Top>,
+    /// Each ray's last reading (fans one after the other), for the end of
+    /// the rear plane seen from one scan to the next.
+    last: Vec<Reading>,
+    rays_per_fan: usize,
+    /// The last riser or end of the rear plane found (the edge's plane, and
+    /// its line's samples for a step down): used once it is out of sight.
+    edge_plane: Option<EdgePlane>,
+    /// The sensor's origin in the last scan (on the rear plane's side of a
+    /// step up's riser while the front plane is out of sight).
+    sensor_at: Vector3<f64>,
+    /// Scratch of the fits, sized once.
+    fit_points: Vec<Weighted>,
+    top_points: Vec<Weighted>,
+    rng: SplitMix64,
+}
+
+/// The cosine of the largest tilt of a front plane (the controller's 45°).
+const COS_MAX_TILT: f64 = std::f64::consts::FRAC_1_SQRT_2;
+
+impl TerrainEstimator {
+    /// An estimator for scans of `fans` fans of at most `rays_per_fan` rays.
+    pub fn new(config: Config, fans: usize, rays_per_fan: usize) -> Self {
+        let contacts = 200;
+        TerrainEstimator {
+            config,
+            front_points: Ring::new(config.capacity),
+            points: Ring::new(config.capacity),
+            sorter: None,
+            kept: vec![Vector3::repeat(f64::INFINITY); fans * rays_per_fan],
+            contacts: Ring::new(contacts),
+            frontier: Ring::new(config.capacity / 4),
+            tops: Ring::new(config.capacity / 4),
+            last: vec![Reading::Unknown; fans * rays_per_fan],
+            rays_per_fan,
+            edge_plane: None,
+            sensor_at: Vector3::zeros(),
+            fit_points: Vec::with_capacity(config.capacity + contacts),
+            top_points: Vec::with_capacity(config.capacity / 4),
+            rng: SplitMix64::new(config.seed),
+        }
+    }
+
+    pub fn config(&self) -> &Config {
+        &self.config
+    }
+
+    /// Forget everything measured.
+    pub fn clear(&mut self) {
+        self.points.items.clear();
+        self.front_points.items.clear();
+        self.sorter = None;
+        self.kept.fill(Vector3::repeat(f64::INFINITY));
+        self.contacts.items.clear();
+        self.frontier.items.clear();
+        self.tops.items.clear();
+        self.last.fill(Reading::Unknown);
+        self.edge_plane = None;
+    }
+
+    fn read(&self, ray: &Ray) -> Reading {
+        let r = ray.range;
+        if r.is_nan() || r <= 0.0 {
+            return Reading::Unknown;
+        }
+        if r >= self.config.range_max {
+            return Reading::Open;
+        }
+        let p = Vector3::from(ray.origin) + Vector3::from(ray.direction) * r;
+        if !p.iter().all(|x| x.is_finite()) {
+            Reading::Unknown
+        } else if p.z.abs() <= self.config.tolerance {
+            Reading::Rear(p)
+        } else if p.z > 0.0 {
+            Reading::Above(p)
+        } else {
+            Reading::Below(p)
+        }
+    }
+
+    /// A sample of the rear plane's end between its point `rear` and the
+    /// ray that fell past it: halfway to where that ray meets `z = 0`.
+    fn frontier_sample(&mut self, rear: &Vector3<f64>, ray: &Ray) {
+        let (o, d) = (Vector3::from(ray.origin), Vector3::from(ray.direction));
+        if d.z >= -1e-6 {
+            return;
+        }
+        let on_rear = o + d * (-o.z / d.z);
+        let gap = (on_rear.xy() - rear.xy()).norm();
+        if gap <= self.config.max_spacing {
+            self.frontier.push((on_rear.xy() + rear.xy()) / 2.0);
+        }
+    }
+
+    /// One scan of fan `fan`: its rays in the fan's order.
+    pub fn add_scan(&mut self, fan: usize, rays: &[Ray]) {
+        let base = fan * self.rays_per_fan;
+        if let Some(ray) = rays.first() {
+            self.sensor_at = ray.origin.into();
+        }
+        let mut previous: Option<(Reading, Ray)> = None;
+        for (i, ray) in rays.iter().take(self.rays_per_fan).enumerate() {
+            let reading = self.read(ray);
+            if let Reading::Above(p) | Reading::Below(p) = reading {
+                self.keep(base + i, p);
+            }
+            // the end of the rear plane, from one scan to the next
+            if let (Some(Reading::Rear(a)), Reading::Below(_)) = (self.last.get(base + i), reading)
+            {
+                let a = *a;
+                self.frontier_sample(&a, ray);
+            }
+            // ... and along this scan, either way
+            if let Some((before, before_ray)) = previous {
+                match (before, reading) {
+                    (Reading::Rear(a), Reading::Below(_)) => self.frontier_sample(&a, ray),
+                    (Reading::Below(_), Reading::Rear(b)) => self.frontier_sample(&b, &before_ray),
+                    (Reading::Above(a), Reading::Open) => self.tops.push(Top {
+                        point: a,
+                        origin: ray.origin.into(),
+                        direction: ray.direction.into(),
+                    }),
+                    (Reading::Above(a), Reading::Above(b) | Reading::Below(b))
+                        if (b - a).xy().norm() > 2.0 * self.config.max_spacing =>
+                    {
+                        self.tops.push(Top {
+                            point: a,
+                            origin: ray.origin.into(),
+                            direction: ray.direction.into(),
+                        })
+                    }
+                    _ => {}
+                }
+            }
+            if reading != Reading::Unknown {
+                if let Some(slot) = self.last.get_mut(base + i) {
+                    *slot = reading;
+                }
+                previous = Some((reading, *ray));
+            }
+        }
+    }
+
+    /// Keep `p`, read by ray `ray`, unless that ray's last kept point is
+    /// within the sensor's noise of it.
+    fn keep(&mut self, ray: usize, p: Vector3<f64>) {
+        let Some(last) = self.kept.get_mut(ray) else {
+            return;
+        };
+        if (*last - p).norm() < self.config.range_noise {
+            return;
+        }
+        *last = p;
+        let q = Weighted { p, w: 1.0 };
+        let tol = self.config.tolerance;
+        match self.sorter {
+            Some((front, point, ahead))
+                if front.distance(&p).abs() <= tol && ahead.dot(&(p - point)) > tol =>
+            {
+                self.front_points.push(q)
+            }
+            _ => self.points.push(q),
+        }
+    }
+
+    /// A wheel's contact with the front plane (world frame).
+    pub fn add_contact(&mut self, contact: [f64; 3]) {
+        let p = Vector3::from(contact);
+        if p.iter().all(|x| x.is_finite()) {
+            self.contacts.push(Weighted {
+                p,
+                w: self.config.contact_weight,
+            });
+        }
+    }
+
+    fn search(&self, min_inliers: usize, min_spread: f64) -> Search {
+        Search {
+            tolerance: self.config.tolerance,
+            iterations: self.config.iterations,
+            min_inliers,
+            min_spread,
+        }
+    }
+
+    /// The present estimate, its `p_front` the point of the edge nearest
+    /// the horizontal point `near` (where the last estimate had it, say);
+    /// `None` until the scans show a front plane with its edge or a riser
+    /// with its top.
+    pub fn estimate(&mut self, near: [f64; 2]) -> Option<Estimate> {
+        let noise = self.config.range_noise;
+        let tol = self.config.tolerance;
+        let near3 = Vector3::new(near[0], near[1], 0.0);
+        self.fit_points.clear();
+        self.fit_points.extend_from_slice(&self.front_points.items);
+        self.fit_points.extend_from_slice(&self.points.items);
+        self.fit_points.extend_from_slice(&self.contacts.items);
+        let search = self.search(30, 0.02);
+        let front = plane::ransac(&self.fit_points, &search, &mut self.rng, |n| {
+            n.z.abs() >= COS_MAX_TILT
+        })
+        .map(upward);
+        // the riser: above the rear plane, below the front one
+        self.fit_points.clear();
+        for q in &self.points.items {
+            if q.p.z > tol && front.is_none_or(|f| f.distance(&q.p) < -tol) {
+                self.fit_points.push(*q);
+            }
+        }
+        let search = self.search(15, 0.005);
+        let riser = plane::ransac(&self.fit_points, &search, &mut self.rng, |n| {
+            n.z.abs() < COS_MAX_TILT
+        });
+        let rear_end = line::ransac(
+            &self.frontier.items,
+            self.config.max_spacing / 2.0 + tol,
+            self.config.iterations,
+            10,
+            0.02,
+            &mut self.rng,
+        );
+        // the front plane above the rear one at the edge: a step up's riser
+        let above = |f: &Plane, e: &EdgePlane| {
+            edge_line(f, &e.plane(), &near3).is_some_and(|(p, _)| p.z > 0.0)
+        };
+        let seen = match (
+            riser.map(EdgePlane::Riser),
+            rear_end.map(EdgePlane::RearEnd),
+        ) {
+            (Some(r), Some(d)) => match front {
+                Some(f) if !above(&f, &r) => Some(d),
+                _ => Some(r),
+            },
+            (r, d) => r.or(d),
+        };
+        if seen.is_some() {
+            self.edge_plane = seen;
+        }
+        let edge = self.edge_plane?;
+        let Some(front) = front else {
+            return match edge {
+                EdgePlane::Riser(r) => self.riser_top(&r, &near3),
+                EdgePlane::RearEnd(_) => None,
+            };
+        };
+        let front = self.refit_beyond_edge(&front, &edge, &near3)?;
+        let (point, dir) = edge_line(&front, &edge.plane(), &near3)?;
+        let terrain = terrain_of(&front.normal, &dir, &point, &(front.point - point))?;
+        let height = front.offset_sigma(noise, &point);
+        let tilt = Some(front.tilt_sigma(noise));
+        let (seen, edge_sigma, yaw, edge_points) = match edge {
+            EdgePlane::Riser(r) if point.z > tol => (
+                Seen::StepUp,
+                r.offset_sigma(noise, &point),
+                r.turn_sigma(noise, &Vector3::z()),
+                r.inliers,
+            ),
+            EdgePlane::RearEnd(l) if point.z < -tol => {
+                let n = (l.inliers as f64).sqrt();
+                let sample = l.rms.max(self.config.max_spacing / 12f64.sqrt());
+                let arm = l.direction.dot(&(point.xy() - l.point));
+                let yaw = sample / (l.spread * n).max(1e-12);
+                let edge = ((sample / n).powi(2) + (arm * yaw).powi(2)).sqrt();
+                (Seen::StepDown, edge, yaw, l.inliers)
+            }
+            _ => return None,
+        };
+        Some(Estimate {
+            terrain,
+            seen,
+            sigma: Uncertainty {
+                height,
+                tilt,
+                edge: edge_sigma,
+                yaw,
+            },
+            front_points: front.inliers,
+            edge_points,
+        })
+    }
+
+    /// The front plane fitted again to its inliers that lie beyond the edge
+    /// by more than the tolerance: near the edge a riser's points and the
+    /// rear plane's are within the tolerance of the front plane too.
+    fn refit_beyond_edge(
+        &mut self,
+        front: &Plane,
+        edge: &EdgePlane,
+        near3: &Vector3<f64>,
+    ) -> Option<Plane> {
+        let tol = self.config.tolerance;
+        let (point, dir) = edge_line(front, &edge.plane(), near3)?;
+        let to_front = front.point - point;
+        let ahead = (to_front - dir * dir.dot(&to_front)).try_normalize(1e-9)?;
+        self.fit_points.clear();
+        let beyond =
+            |q: &Weighted| front.distance(&q.p).abs() <= tol && ahead.dot(&(q.p - point)) > tol;
+        let all = self.front_points.items.iter().chain(&self.points.items);
+        for q in all.chain(&self.contacts.items) {
+            if beyond(q) {
+                self.fit_points.push(*q);
+            }
+        }
+        let refit = plane::fit(self.fit_points.iter().copied()).map(upward)?;
+        self.sorter = Some((refit, point, ahead));
+        (refit.inliers >= 30 && refit.spread[1] >= 0.02 && refit.normal.z >= COS_MAX_TILT)
+            .then_some(refit)
+    }
+
+    /// The estimate from a riser and its top alone (the front plane out of sight).
+    fn riser_top(&mut self, riser: &Plane, near3: &Vector3<f64>) -> Option<Estimate> {
+        let tol = self.config.tolerance;
+        self.top_points.clear();
+        for top in &self.tops.items {
+            if riser.distance(&top.point).abs() > tol {
+                continue;
+            }
+            // where the ray over the top crosses the riser: the corner is between
+            let along = riser.normal.dot(&top.direction);
+            if along.abs() < 1e-6 {
+                continue;
+            }
+            let s = riser.normal.dot(&(riser.point - top.origin)) / along;
+            let over = top.origin + top.direction * s;
+            let gap = (over - top.point).norm();
+            if s > 0.0 && gap <= self.config.max_spacing {
+                // a sample's variance: uniform over the gap, and the reading's noise
+                let var = gap * gap / 12.0 + self.config.range_noise.powi(2);
+                self.top_points.push(Weighted {
+                    p: (over + top.point) / 2.0,
+                    w: self.config.range_noise.powi(2) / var,
+                });
+            }
+        }
+        if self.top_points.len() < 3 {
+            return None;
+        }
+        // the edge: the tops' principal direction within the riser plane
+        let sum_w: f64 = self.top_points.iter().map(|q| q.w).sum();
+        let centroid = self
+            .top_points
+            .iter()
+            .map(|q| q.p * q.w)
+            .sum::<Vector3<f64>>()
+            / sum_w;
+        let mut scatter = Matrix3::zeros();
+        for q in &self.top_points {
+            let d = q.p - centroid;
+            scatter += d * d.transpose() * q.w;
+        }
+        scatter /= sum_w;
+        let eigen = nalgebra::SymmetricEigen::new(scatter);
+        let k = eigen.eigenvalues.imax();
+        let spread = eigen.eigenvalues[k].max(0.0).sqrt();
+        if spread < 0.01 {
+            return None;
+        }
+        let mut dir: Vector3<f64> = eigen.eigenvectors.column(k).into_owned();
+        dir -= riser.normal * riser.normal.dot(&dir);
+        let dir = dir.try_normalize(1e-9)?;
+        let on_line = centroid - riser.normal * riser.distance(&centroid);
+        let point = on_line + dir * dir.dot(&(near3 - on_line));
+        // the front plane through the edge, its x_f axis horizontal, away from the sensor
+        let mut x_f = dir.cross(&Vector3::z()).try_normalize(1e-9)?;
+        if x_f.dot(&(point - self.sensor_at)) < 0.0 {
+            x_f = -x_f;
+        }
+        let mut normal = x_f.cross(&dir);
+        if normal.z < 0.0 {
+            normal = -normal;
+        }
+        let terrain = terrain_of(&normal, &dir, &point, &x_f)?;
+        let rms = (self
+            .top_points
+            .iter()
+            .map(|q| {
+                let d = q.p - on_line;
+                (d - dir * dir.dot(&d)).norm_squared() * q.w
+            })
+            .sum::<f64>()
+            / sum_w)
+            .sqrt()
+            .max(self.config.range_noise);
+        let n = sum_w;
+        let arm = dir.dot(&(point - centroid));
+        let angle = rms / (spread * n.sqrt());
+        Some(Estimate {
+            terrain,
+            seen: Seen::RiserTop,
+            sigma: Uncertainty {
+                height: ((rms / n.sqrt()).powi(2) + (arm * angle).powi(2)).sqrt(),
+                tilt: None,
+                edge: riser.offset_sigma(self.config.range_noise, &point),
+                yaw: riser.turn_sigma(self.config.range_noise, &Vector3::z()),
+            },
+            front_points: 0,
+            edge_points: self.top_points.len(),
+        })
+    }
+}
+
+/// The plane with its normal upward.
+fn upward(mut p: Plane) -> Plane {
+    if p.normal.z < 0.0 {
+        p.normal = -p.normal;
+    }
+    p
+}
+
+/// The line where `front` meets `edge_plane`: its point nearest `near`
+/// and its direction (`None` where the planes are nearly parallel).
+fn edge_line(
+    front: &Plane,
+    edge_plane: &Plane,
+    near: &Vector3<f64>,
+) -> Option<(Vector3<f64>, Vector3<f64>)> {
+    let dir = front.normal.cross(&edge_plane.normal).try_normalize(1e-6)?;
+    let a = Matrix3::from_rows(&[
+        front.normal.transpose(),
+        edge_plane.normal.transpose(),
+        dir.transpose(),
+    ]);
+    let b = Vector3::new(
+        front.normal.dot(&front.point),
+        edge_plane.normal.dot(&edge_plane.point),
+        dir.dot(near),
+    );
+    Some((a.lu().solve(&b)?, dir))
+}
+
+/// The terrain whose front plane has the (upward) `normal`, whose edge runs
+/// along `dir` through `point`, the front plane lying toward `ahead` of it:
+/// `R_f = [y_f x n_f, y_f, n_f]` in `Rz(yaw) Ry(pitch) Rx(roll)` angles (1).
+fn terrain_of(
+    normal: &Vector3<f64>,
+    dir: &Vector3<f64>,
+    point: &Vector3<f64>,
+    ahead: &Vector3<f64>,
+) -> Option<Terrain> {
+    let mut y_f = (dir - normal * normal.dot(dir)).try_normalize(1e-9)?;
+    let mut x_f = y_f.cross(normal);
+    if x_f.dot(ahead) < 0.0 {
+        y_f = -y_f;
+        x_f = -x_f;
+    }
+    let r = Matrix3::from_columns(&[x_f, y_f, *normal]);
+    let pitch = (-r[(2, 0)]).clamp(-1.0, 1.0).asin();
+    let roll = r[(2, 1)].atan2(r[(2, 2)]);
+    let yaw = r[(1, 0)].atan2(r[(0, 0)]);
+    let terrain = Terrain {
+        p_front: (*point).into(),
+        theta_front: [roll, pitch, yaw],
+    };
+    terrain.check().is_ok().then_some(terrain)
+}

@@ -1,0 +1,223 @@
+//! The robot measuring the terrain: the range sensor against hand-placed
+//! terrains, the estimator on its scans, and the paper's conditions and the
+//! step down crossed from rest with no terrain given.
+
+use controller::{Phase, Terrain};
+use estimator::{Config, Seen, TerrainEstimator};
+use kinematics::frames::{FrontPlane, rot_z};
+use nalgebra::{Matrix3, Vector3};
+use snakecross::sim::range_sensor::{RangeSensor, SensorConfig, rays};
+use snakecross::sim::run::{RunOptions, run};
+use snakecross::sim::scenario::Scenario;
+use snakecross::sim::sensing::{add_scans, error_of};
+use snakecross::sim::verdict::judge;
+use std::path::PathBuf;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn scenario(name: &str) -> Scenario {
+    let mut sc =
+        Scenario::from_file(&root().join(format!("scenarios/{name}.toml")), &root()).unwrap();
+    sc.output =
+        std::env::temp_dir().join(format!("snakecross-sensing-{}-{name}", std::process::id()));
+    sc
+}
+
+/// The head link's frame of a level head with heading `theta` (its x axis rearward).
+fn level_head(theta: f64) -> Matrix3<f64> {
+    rot_z(theta)
+}
+
+/// Scans of `sensor` from level heads moving toward the edge along `path`,
+/// read by a fresh estimator; its estimate seen from the last head.
+fn estimate_along(
+    sensor: &SensorConfig,
+    truth: &FrontPlane<f64>,
+    path: impl Iterator<Item = (Vector3<f64>, f64)>,
+) -> (Option<estimator::Estimate>, Vector3<f64>) {
+    let config = Config {
+        range_max: sensor.range_max,
+        range_noise: sensor.range_noise,
+        tolerance: 3.0 * sensor.range_noise + 0.002,
+        ..Config::default()
+    };
+    let mut est = TerrainEstimator::new(config, sensor.fan.len(), sensor.max_rays());
+    let mut reader = RangeSensor::new(sensor.clone());
+    let mut last = Vector3::zeros();
+    for (head, theta) in path {
+        let r1 = level_head(theta);
+        let ranges = reader.read(truth, &head, &r1);
+        let (origin, fans) = rays(sensor, &head, &r1);
+        add_scans(&mut est, &origin, &fans, &ranges);
+        last = head;
+    }
+    (est.estimate([last.x, last.y]), last)
+}
+
+fn sensor_of(scenario: &str) -> SensorConfig {
+    self::scenario(scenario).sensor.unwrap()
+}
+
+/// A head 2.9 cm up, heading +x (theta = pi), from `from` to `to` metres
+/// before the edge at x = 1, swinging `swing` sideways as it goes.
+fn approach(from: f64, to: f64, swing: f64) -> impl Iterator<Item = (Vector3<f64>, f64)> {
+    let steps = 200;
+    (0..=steps).map(move |i| {
+        let s = i as f64 / steps as f64;
+        let x = 1.0 - (from + (to - from) * s);
+        let y = swing * (std::f64::consts::TAU * 2.0 * s).sin();
+        (Vector3::new(x, y, 0.029), std::f64::consts::PI)
+    })
+}
+
+#[test]
+fn the_sensor_reads_the_true_range_where_the_geometry_says() {
+    // a noiseless level fan from 5.9 cm up meets a riser 1 m ahead at its
+    // centre ray, and a fan 30 deg down meets the rear plane at 0.118 m
+    let mut sensor = sensor_of("condition1_sensed");
+    sensor.range_noise = 0.0;
+    sensor.dropout = 0.0;
+    sensor.fan.truncate(1);
+    sensor.fan[0].tilt = 0.0;
+    sensor.fan[0].rays = 3;
+    let truth = FrontPlane::new([1.0, 0.0, 0.1], [0.0, 0.0, 0.0]);
+    let head = Vector3::new(0.0, 0.0, 0.029);
+    let ranges =
+        RangeSensor::new(sensor.clone()).read(&truth, &head, &level_head(std::f64::consts::PI));
+    assert!((ranges[0][1] - 1.0).abs() < 1e-12, "{:?}", ranges[0]);
+    sensor.fan[0].tilt = 30f64.to_radians();
+    let ranges = RangeSensor::new(sensor).read(&truth, &head, &level_head(std::f64::consts::PI));
+    let expected = 0.059 / 30f64.to_radians().sin();
+    assert!((ranges[0][1] - expected).abs() < 1e-12);
+}
+
+#[test]
+fn dropouts_and_no_returns_read_as_a_real_scanner_gives_them() {
+    let mut sensor = sensor_of("condition1_sensed");
+    sensor.dropout = 0.1;
+    let truth = FrontPlane::new([1.0, 0.0, 0.1], [0.0, 0.0, 0.0]);
+    let head = Vector3::new(0.0, 0.0, 0.029);
+    let mut reader = RangeSensor::new(sensor.clone());
+    let (mut lost, mut open, mut total) = (0, 0, 0);
+    for _ in 0..50 {
+        for fan in reader.read(&truth, &head, &level_head(std::f64::consts::PI)) {
+            total += fan.len();
+            lost += fan.iter().filter(|r| r.is_nan()).count();
+            open += fan.iter().filter(|&&r| r == sensor.range_max).count();
+        }
+    }
+    let share = lost as f64 / total as f64;
+    assert!((share - 0.1).abs() < 0.01, "dropout share {share}");
+    // the upright fan's rays above the step's top meet nothing within range
+    assert!(open > 0);
+}
+
+#[test]
+fn the_estimate_of_a_rolled_step_up_from_its_riser_and_top_is_within_the_bars() {
+    // condition 1's step, its edge yawed, seen while approaching from 1 m to
+    // 5 cm before it, swinging 15 cm sideways: the front plane out of sight,
+    // the edge from the riser and its top (the roll comes from the top's
+    // height along the edge, so from how far sideways the sensor saw it)
+    let sensor = sensor_of("condition1_sensed");
+    let truth_terrain = Terrain {
+        p_front: [1.0, 0.0, 0.097],
+        theta_front: [-0.107, 0.0, 0.2],
+    };
+    let truth = FrontPlane::new(truth_terrain.p_front, truth_terrain.theta_front);
+    let (est, head) = estimate_along(&sensor, &truth, approach(1.0, 0.05, 0.15));
+    let est = est.expect("an estimate");
+    assert_eq!(est.seen, Seen::RiserTop);
+    let e = error_of(&est.terrain, &truth, &head);
+    assert!(e.height.abs() < 0.003 && e.edge < 0.003, "{e:?}");
+    assert!(
+        e.tilt.to_degrees() < 0.3 && e.yaw.to_degrees().abs() < 0.3,
+        "{e:?}"
+    );
+}
+
+#[test]
+fn the_estimate_of_a_pitched_step_down_is_within_the_bars_and_its_reported_sigma() {
+    let sensor = sensor_of("step_down_sensed");
+    let truth_terrain = Terrain {
+        p_front: [1.0, 0.0, -0.06],
+        theta_front: [0.05, -0.08, -0.25],
+    };
+    let truth = FrontPlane::new(truth_terrain.p_front, truth_terrain.theta_front);
+    // the head travels until it overhangs the lower plane by 10 cm
+    let (est, head) = estimate_along(&sensor, &truth, approach(1.0, -0.1, 0.05));
+    let est = est.expect("an estimate");
+    assert_eq!(est.seen, Seen::StepDown);
+    let e = error_of(&est.terrain, &truth, &head);
+    assert!(e.height.abs() < 0.003 && e.edge < 0.003, "{e:?}");
+    assert!(
+        e.tilt.to_degrees() < 0.3 && e.yaw.to_degrees().abs() < 0.3,
+        "{e:?}"
+    );
+    // the errors are within four of the reported standard deviations
+    let s = est.sigma;
+    assert!(e.height.abs() < 4.0 * s.height, "{e:?} {s:?}");
+    assert!(e.tilt < 4.0 * s.tilt.unwrap(), "{e:?} {s:?}");
+}
+
+#[test]
+fn nothing_is_estimated_from_the_rear_plane_alone() {
+    // a step 3 m ahead is beyond the sensor's range: no estimate, not a guess
+    let sensor = sensor_of("condition1_sensed");
+    let truth = FrontPlane::new([4.0, 0.0, 0.1], [0.0, 0.0, 0.0]);
+    let (est, _) = estimate_along(&sensor, &truth, approach(4.0, 3.5, 0.05));
+    assert!(est.is_none());
+}
+
+/// A scenario run from rest with no terrain given: every bar holds, and at
+/// the head adaptive motion's start the estimate in use is within 3 mm and
+/// 0.3 deg of the truth.
+fn crosses_measuring_the_terrain(name: &str) {
+    let sc = scenario(name);
+    let result = run(
+        &sc,
+        RunOptions {
+            write: false,
+            progress: false,
+        },
+    )
+    .unwrap();
+    let verdict = judge(
+        &result.metrics,
+        &result.ended,
+        &sc.bars,
+        sc.setup.geometry.joint_limit,
+    );
+    assert!(verdict.passed(), "{name}: {}", verdict.text());
+    let start = result
+        .estimates
+        .iter()
+        .find(|r| r.phase == Phase::HeadAdaptive)
+        .expect("the head adaptive motion starts");
+    let e = start.in_use_error;
+    assert!(e.height.abs() < 0.003 && e.edge < 0.003, "{name}: {e:?}");
+    assert!(
+        e.tilt.to_degrees() < 0.3 && e.yaw.to_degrees().abs() < 0.3,
+        "{name}: {e:?}"
+    );
+    // the controller was told nothing more than a step ahead
+    let told = sc.terrain_estimate();
+    assert_eq!(told.p_front[2], 0.0);
+    assert!(result.estimates.iter().any(|r| r.given));
+}
+
+#[test]
+fn condition_1_crosses_from_rest_measuring_the_terrain() {
+    crosses_measuring_the_terrain("condition1_sensed");
+}
+
+#[test]
+fn condition_2_crosses_from_rest_measuring_the_terrain() {
+    crosses_measuring_the_terrain("condition2_sensed");
+}
+
+#[test]
+fn the_step_down_is_crossed_from_rest_measuring_the_terrain() {
+    crosses_measuring_the_terrain("step_down_sensed");
+}
