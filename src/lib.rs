@@ -1,8 +1,10 @@
 //! The project's command-line tools, as a library so tests can call them:
 //! `eval` (generated kinematics as JSON), the simulation and the line protocol.
 
+pub mod estimating;
 pub mod eval;
 pub mod generated_robot;
 pub mod protocol;
+pub mod sensor;
 pub mod setup;
 pub mod sim;

@@ -10,10 +10,12 @@
 //! them loses nothing: the protocol's commands equal the in-process ones bit
 //! for bit.
 
+use crate::estimating::Estimating;
 use crate::setup::{Setup, visit_robot};
 use controller::{Command, Controller, Status, Terrain};
 use kinematics::RobotKinematics;
 use kinematics::interface::RobotVisitor;
+use nalgebra::{Matrix3, Vector3};
 use serde::de::{Deserializer, Error as _, SeqAccess, Visitor};
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -72,6 +74,13 @@ struct MeasurementLine<const NJ: usize> {
     psi: Numbers<NJ>,
     #[serde(default)]
     terrain: Option<TerrainLine>,
+    /// The head link's frame `R_1`, row-major (needed with `scans`).
+    #[serde(default)]
+    head_frame: Option<Numbers<9>>,
+    /// Range scans since the last line: for each scan, each fan's ranges
+    /// (`null`: a dropout), read with the head where this line has it.
+    #[serde(default)]
+    scans: Option<Vec<Vec<Vec<Option<f64>>>>>,
 }
 
 #[derive(Serialize)]
@@ -80,6 +89,9 @@ struct CommandLine<'a> {
     t: f64,
     psi_dot: &'a [f64],
     status: &'a Status,
+    /// The terrain in use, where the session estimates it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    terrain: Option<&'a Terrain>,
 }
 
 #[derive(Serialize)]
@@ -109,6 +121,16 @@ pub struct Session<R, const N: usize, const NJ: usize, const MC: usize> {
     controller: Controller<R, N, NJ, MC>,
     line: u64,
     served: Served,
+    /// With a range sensor: the estimate, the robot's geometry (for the
+    /// wheels' contacts), the last status, and one scan's ranges (scratch).
+    sensing: Option<SessionSensing>,
+}
+
+struct SessionSensing {
+    estimating: Estimating,
+    geometry: kinematics::Geometry,
+    status: Option<Status>,
+    ranges: Vec<Vec<f64>>,
 }
 
 impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>
@@ -119,6 +141,32 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             controller,
             line: 0,
             served: Served::default(),
+            sensing: None,
+        }
+    }
+
+    /// A session whose lines may carry the scans of `estimating`'s sensor:
+    /// the controller then takes each good estimate, and each reply says
+    /// the terrain in use.
+    pub fn with_sensor(
+        controller: Controller<R, N, NJ, MC>,
+        estimating: Estimating,
+        geometry: kinematics::Geometry,
+    ) -> Self {
+        let ranges = estimating
+            .config()
+            .fan
+            .iter()
+            .map(|f| Vec::with_capacity(f.rays))
+            .collect();
+        Session {
+            sensing: Some(SessionSensing {
+                estimating,
+                geometry,
+                status: None,
+                ranges,
+            }),
+            ..Session::new(controller)
         }
     }
 
@@ -186,7 +234,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             };
             ("json", code, e.to_string())
         })?;
-        if let Some(t) = m.terrain {
+        if let Some(t) = &m.terrain {
             let terrain = Terrain {
                 p_front: t.p_front.0,
                 theta_front: t.theta_front.0,
@@ -196,6 +244,9 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
                     .set_terrain(terrain)
                     .map_err(|e| ("terrain", e.code(), e.to_string()))?;
             }
+        }
+        if let Some(scans) = &m.scans {
+            self.read_scans(&m, scans)?;
         }
         let measurement = controller::Measurement {
             t: m.t,
@@ -207,17 +258,111 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             .controller
             .step(&measurement)
             .map_err(|e| ("measurement", e.code(), e.to_string()))?;
-        write_command(self.line, m.t, &cmd, out);
+        let terrain = self.sensing.as_mut().map(|s| {
+            s.status = Some(cmd.status);
+            self.controller.terrain()
+        });
+        write_command(self.line, m.t, &cmd, terrain, out);
+        Ok(())
+    }
+
+    /// A line's scans into the estimate, with the contacts of the wheels
+    /// the last command rested on the front plane; a good estimate to the controller.
+    fn read_scans(
+        &mut self,
+        m: &MeasurementLine<NJ>,
+        scans: &[Vec<Vec<Option<f64>>>],
+    ) -> Result<(), (&'static str, &'static str, String)> {
+        let Some(s) = self.sensing.as_mut() else {
+            return Err((
+                "scan",
+                "no_sensor",
+                "this controller's scenario has no [sensor]: it reads no scans".into(),
+            ));
+        };
+        let Some(frame) = m.head_frame else {
+            return Err((
+                "scan",
+                "no_head_frame",
+                "a line with `scans` needs `head_frame` (R_1, row-major): the sensor's pose".into(),
+            ));
+        };
+        let r1 = Matrix3::from_row_slice(&frame.0);
+        let orthonormal = (r1.transpose() * r1 - Matrix3::identity()).abs().max() < 1e-6;
+        if !r1.iter().all(|x| x.is_finite()) || !orthonormal {
+            return Err((
+                "scan",
+                "bad_head_frame",
+                "`head_frame` is not a finite rotation matrix".into(),
+            ));
+        }
+        let head = Vector3::from(m.head_position.0);
+        if !head.iter().all(|x| x.is_finite()) {
+            return Err((
+                "scan",
+                "bad_head_position",
+                "`head_position` is not finite".into(),
+            ));
+        }
+        let fans = &s.estimating.config().fan;
+        for (k, scan) in scans.iter().enumerate() {
+            if scan.len() != fans.len() {
+                return Err((
+                    "scan",
+                    "fans",
+                    format!(
+                        "scan {k} has {} fans, the sensor {}",
+                        scan.len(),
+                        fans.len()
+                    ),
+                ));
+            }
+            for (f, (ranges, fan)) in scan.iter().zip(fans).enumerate() {
+                if ranges.len() != fan.rays {
+                    return Err((
+                        "scan",
+                        "rays",
+                        format!(
+                            "scan {k}, fan {f}: {} ranges, the fan has {} rays",
+                            ranges.len(),
+                            fan.rays
+                        ),
+                    ));
+                }
+            }
+        }
+        for scan in scans {
+            for (into, ranges) in s.ranges.iter_mut().zip(scan) {
+                into.clear();
+                into.extend(ranges.iter().map(|r| r.unwrap_or(f64::NAN)));
+            }
+            s.estimating.add_scan(&head, &r1, &s.ranges);
+        }
+        if let Some(status) = &s.status {
+            s.estimating
+                .add_contacts(&s.geometry, &head, &r1, &m.psi.0, status);
+        }
+        if let Some(terrain) = s.estimating.update([head.x, head.y]) {
+            // a refused estimate leaves the one in use
+            let _ = self.controller.set_terrain(terrain);
+        }
         Ok(())
     }
 }
 
-fn write_command<const NJ: usize>(line: u64, t: f64, cmd: &Command<NJ>, out: &mut Vec<u8>) {
+fn write_command<const NJ: usize>(
+    line: u64,
+    t: f64,
+    cmd: &Command<NJ>,
+    terrain: Option<&Terrain>,
+    out: &mut Vec<u8>,
+) {
     let reply = CommandLine {
         line,
         t,
         psi_dot: &cmd.psi_dot,
         status: &cmd.status,
+        terrain,
     };
     let _ = serde_json::to_writer(&mut *out, &reply);
     out.push(b'\n');
@@ -333,8 +478,14 @@ pub fn serve_setup(
             robot: &R,
         ) -> anyhow::Result<Served> {
             let s = self.setup;
-            let ctl = Controller::<_, N, NJ, MC>::new(robot, s.params, s.terrain)?;
-            Ok(serve(&mut Session::new(ctl), self.input, self.output)?)
+            let ctl = Controller::<_, N, NJ, MC>::new(robot, s.params, s.told())?;
+            let mut session = match &s.sensor {
+                Some(sensor) => {
+                    Session::with_sensor(ctl, Estimating::new(sensor, s.told()), s.geometry.clone())
+                }
+                None => Session::new(ctl),
+            };
+            Ok(serve(&mut session, self.input, self.output)?)
         }
     }
     visit_robot(

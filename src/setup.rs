@@ -20,6 +20,11 @@ pub struct Setup {
     /// The terrain the controller is told (a simulation may add an error to the truth).
     pub terrain: Terrain,
     pub params: Params,
+    /// The range sensor on the head, if the robot has one: it is then told
+    /// only [`Setup::told`], and estimates the rest.
+    pub sensor: Option<crate::sensor::SensorConfig>,
+    /// The head's start `[x, y, theta]` (what a sensor's told terrain is placed by).
+    pub start: Option<[f64; 3]>,
 }
 
 /// The controller's part of a scenario file; the other tables are the
@@ -29,6 +34,16 @@ struct SetupFile {
     robot: String,
     terrain: Terrain,
     controller: Params,
+    #[serde(default)]
+    sensor: Option<crate::sensor::SensorConfig>,
+    initial: Option<Start>,
+}
+
+/// The start of `[initial]` (its other keys are the simulation's).
+#[derive(Deserialize)]
+struct Start {
+    head: [f64; 2],
+    heading: f64,
 }
 
 impl Setup {
@@ -37,7 +52,28 @@ impl Setup {
         let (file, text) = read_text(path)?;
         let raw: SetupFile =
             from_toml(&text, &file).map_err(|e| e.with_hint(hint(&text, Kind::Scenario)))?;
-        Setup::new(&file, &text, root, raw.robot, raw.terrain, raw.controller)
+        let mut setup = Setup::new(&file, &text, root, raw.robot, raw.terrain, raw.controller)?;
+        if let Some(sensor) = raw.sensor {
+            let at = |key: &str, reason: String| FileError::at_key(&file, &text, key, reason);
+            sensor.check().map_err(|(k, r)| at(&k, r))?;
+            let start = raw.initial.ok_or_else(|| {
+                at("sensor", "a robot with a sensor needs [initial] head and heading: its told terrain lies ahead of them".into())
+            })?;
+            setup.sensor = Some(sensor);
+            setup.start = Some([start.head[0], start.head[1], start.heading]);
+        }
+        Ok(setup)
+    }
+
+    /// The terrain the controller is told at the start: with a sensor, a
+    /// step ahead of the start ([`crate::sensor::told_terrain`]), else `terrain`.
+    pub fn told(&self) -> Terrain {
+        match (&self.sensor, self.start) {
+            (Some(s), Some([x, y, theta])) => {
+                crate::sensor::told_terrain([x, y], theta, s.step_within)
+            }
+            _ => self.terrain,
+        }
     }
 
     /// Validate a scenario's controller part (`file` with `text`, for errors):
@@ -67,6 +103,8 @@ impl Setup {
             geometry,
             terrain,
             params,
+            sensor: None,
+            start: None,
         })
     }
 }

@@ -3,13 +3,15 @@
 //! step down crossed from rest with no terrain given.
 
 use controller::{Phase, Terrain};
-use estimator::{Config, Seen, TerrainEstimator};
+use estimator::Seen;
 use kinematics::frames::{FrontPlane, rot_z};
 use nalgebra::{Matrix3, Vector3};
-use snakecross::sim::range_sensor::{RangeSensor, SensorConfig, rays};
+use snakecross::estimating::Estimating;
+use snakecross::sensor::SensorConfig;
+use snakecross::sim::range_sensor::RangeSensor;
 use snakecross::sim::run::{RunOptions, run};
 use snakecross::sim::scenario::Scenario;
-use snakecross::sim::sensing::{add_scans, error_of};
+use snakecross::sim::sensing::error_of;
 use snakecross::sim::verdict::judge;
 use std::path::PathBuf;
 
@@ -37,23 +39,22 @@ fn estimate_along(
     truth: &FrontPlane<f64>,
     path: impl Iterator<Item = (Vector3<f64>, f64)>,
 ) -> (Option<estimator::Estimate>, Vector3<f64>) {
-    let config = Config {
-        range_max: sensor.range_max,
-        range_noise: sensor.range_noise,
-        tolerance: 3.0 * sensor.range_noise + 0.002,
-        ..Config::default()
-    };
-    let mut est = TerrainEstimator::new(config, sensor.fan.len(), sensor.max_rays());
+    let mut est = Estimating::new(
+        sensor,
+        Terrain {
+            p_front: [0.0; 3],
+            theta_front: [0.0; 3],
+        },
+    );
     let mut reader = RangeSensor::new(sensor.clone());
     let mut last = Vector3::zeros();
     for (head, theta) in path {
         let r1 = level_head(theta);
-        let ranges = reader.read(truth, &head, &r1);
-        let (origin, fans) = rays(sensor, &head, &r1);
-        add_scans(&mut est, &origin, &fans, &ranges);
+        est.add_scan(&head, &r1, &reader.read(truth, &head, &r1));
         last = head;
     }
-    (est.estimate([last.x, last.y]), last)
+    est.update([last.x, last.y]);
+    (est.latest().copied(), last)
 }
 
 fn sensor_of(scenario: &str) -> SensorConfig {
@@ -220,4 +221,53 @@ fn condition_2_crosses_from_rest_measuring_the_terrain() {
 #[test]
 fn the_step_down_is_crossed_from_rest_measuring_the_terrain() {
     crosses_measuring_the_terrain("step_down_sensed");
+}
+
+#[test]
+fn the_line_protocol_estimates_the_terrain_from_scans_as_the_simulation_does() {
+    // the same scans, through the protocol and in process: the reply's
+    // terrain is the in-process estimate in use, bit for bit, and it is the
+    // measured step's, not the told one
+    let sc = scenario("condition1_sensed");
+    let sensor = sc.sensor.clone().unwrap();
+    let truth = FrontPlane::new(sc.setup.terrain.p_front, sc.setup.terrain.theta_front);
+    let mut reader = RangeSensor::new(sensor.clone());
+    let mut in_process = Estimating::new(&sensor, sc.setup.told());
+    let r1 = level_head(sc.initial.heading);
+    let mut input = String::new();
+    for k in 0..150 {
+        let head = Vector3::new(
+            sc.initial.head[0] + 0.005 * k as f64,
+            sc.initial.head[1] + 0.1 * (k as f64 / 20.0).sin(),
+            sc.setup.geometry.wheel_radius,
+        );
+        let ranges = reader.read(&truth, &head, &r1);
+        in_process.add_scan(&head, &r1, &ranges);
+        in_process.update([head.x, head.y]);
+        let scans: Vec<Vec<Vec<Option<f64>>>> = vec![
+            ranges
+                .iter()
+                .map(|fan| fan.iter().map(|r| (!r.is_nan()).then_some(*r)).collect())
+                .collect(),
+        ];
+        let line = serde_json::json!({
+            "t": 0.2 * k as f64,
+            "head_position": head.as_slice(),
+            "head_axis": r1.column(0).as_slice(),
+            "psi": sc.initial.psi,
+            "head_frame": r1.transpose().as_slice(),
+            "scans": scans,
+        });
+        input += &format!("{line}\n");
+    }
+    let mut output = Vec::new();
+    snakecross::protocol::serve_setup(&sc.setup, input.as_bytes(), &mut output).unwrap();
+    let last: serde_json::Value =
+        serde_json::from_str(String::from_utf8(output).unwrap().lines().last().unwrap()).unwrap();
+    let replied: Terrain =
+        serde_json::from_value(last["terrain"].clone()).expect("a terrain in the reply");
+    assert_eq!(replied, in_process.in_use());
+    assert_ne!(replied, sc.setup.told());
+    let e = error_of(&replied, &truth, &Vector3::new(0.5, 0.146, 0.0));
+    assert!(e.height.abs() < 0.003 && e.edge < 0.003, "{e:?}");
 }

@@ -81,8 +81,9 @@ impl PhaseState {
 /// to the edge ([`ApproachPath`]).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Approach {
-    /// The path and the time of the first cycle (`None` before it).
-    path: Option<(ApproachPath, f64)>,
+    /// The path, the time of its first cycle and the front plane it leads
+    /// to (`None` before the first cycle).
+    path: Option<(ApproachPath, f64, FrontPlane<f64>)>,
 }
 
 impl Approach {
@@ -122,13 +123,14 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
                 w_r,
             ))));
         }
-        let (path, t0) = st.path.unwrap_or_else(|| {
-            let stop = start;
-            (
-                ApproachPath::new(w_h, &model.front, stop, model.geometry()),
-                m.t,
-            )
-        });
+        // a new terrain estimate whose edge moved plans the path again from here
+        let (path, t0, planned) = st
+            .path
+            .filter(|(_, _, planned)| !edge_moved(planned, &model.front, &head))
+            .unwrap_or_else(|| {
+                let path = ApproachPath::new(w_h, &model.front, start, model.geometry());
+                (path, m.t, model.front)
+            });
         let v_p = model.params.v_p;
         let point = path.at(v_p * (m.t - t0));
         let w_hd_dot = point.per_metre.map(|r| r * v_p);
@@ -137,10 +139,28 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             self.overhang_floor(w_h, &mut cmd)?;
         }
         let next = Approach {
-            path: Some((path, t0)),
+            path: Some((path, t0, planned)),
         };
         Ok(Step::Command(cmd, PhaseState::Approach(next)))
     }
+}
+
+/// How far the edge of a new terrain estimate may lie from the one the
+/// approach's path was planned to (across it, at the head \[m\], and in
+/// direction \[rad\]) before the path is planned again.
+const REPLAN_DISTANCE: f64 = 0.005;
+const REPLAN_ANGLE: f64 = 0.5 * std::f64::consts::PI / 180.0;
+
+/// Whether `now`'s edge moved from `planned`'s, seen from the head at `head`.
+fn edge_moved(
+    planned: &FrontPlane<f64>,
+    now: &FrontPlane<f64>,
+    head: &nalgebra::Vector3<f64>,
+) -> bool {
+    let (a, b) = (planned.toward_front(), now.toward_front());
+    let turn = (a[0] * b[1] - a[1] * b[0]).atan2(a[0] * b[0] + a[1] * b[1]);
+    (planned.edge_distance(head) - now.edge_distance(head)).abs() > REPLAN_DISTANCE
+        || turn.abs() > REPLAN_ANGLE
 }
 
 impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>

@@ -194,6 +194,15 @@ impl EdgePlane {
     }
 }
 
+/// What new scan points are sorted by (see [`TerrainEstimator::keep`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Sorter {
+    front: Plane,
+    edge_point: Vector3<f64>,
+    ahead: Vector3<f64>,
+    edge: EdgePlane,
+}
+
 /// The estimator (see the crate's documentation).
 #[derive(Clone, Debug)]
 pub struct TerrainEstimator {
@@ -201,9 +210,13 @@ pub struct TerrainEstimator {
     /// Scan points off the rear plane: on the front plane of the last
     /// estimate (beyond its edge), and the rest (riser, or not yet known).
     front_points: Ring<Weighted>,
+    /// Scan points on the last estimate's riser, below its front plane.
+    riser_points: Ring<Weighted>,
     points: Ring<Weighted>,
-    /// The last estimate's front plane and edge, to sort new points by.
-    sorter: Option<(Plane, Vector3<f64>, Vector3<f64>)>,
+    /// The last estimate's front plane, a point of its edge, the horizontal
+    /// direction across the edge toward the front plane, and the edge's
+    /// plane, to sort new points by.
+    sorter: Option<Sorter>,
     /// Each ray's last kept point: a ray that reads the same spot again
     /// (the robot at rest) adds nothing.
     kept: Vec<Vector3<f64>>,
@@ -222,6 +235,7 @@ pub struct TerrainEstimator {
     sensor_at: Vector3<f64>,
     /// Scratch of the fits, sized once.
     fit_points: Vec<Weighted>,
+    flat: Vec<Vector2<f64>>,
     top_points: Vec<Weighted>,
     rng: SplitMix64,
 }
@@ -236,6 +250,7 @@ impl TerrainEstimator {
         TerrainEstimator {
             config,
             front_points: Ring::new(config.capacity),
+            riser_points: Ring::new(config.capacity),
             points: Ring::new(config.capacity),
             sorter: None,
             kept: vec![Vector3::repeat(f64::INFINITY); fans * rays_per_fan],
@@ -247,6 +262,7 @@ impl TerrainEstimator {
             edge_plane: None,
             sensor_at: Vector3::zeros(),
             fit_points: Vec::with_capacity(config.capacity + contacts),
+            flat: Vec::with_capacity(2 * config.capacity),
             top_points: Vec::with_capacity(config.capacity / 4),
             rng: SplitMix64::new(config.seed),
         }
@@ -260,6 +276,7 @@ impl TerrainEstimator {
     pub fn clear(&mut self) {
         self.points.items.clear();
         self.front_points.items.clear();
+        self.riser_points.items.clear();
         self.sorter = None;
         self.kept.fill(Vector3::repeat(f64::INFINITY));
         self.contacts.items.clear();
@@ -353,7 +370,10 @@ impl TerrainEstimator {
     }
 
     /// Keep `p`, read by ray `ray`, unless that ray's last kept point is
-    /// within the sensor's noise of it.
+    /// within the sensor's noise of it; sorted by the last estimate: on its
+    /// front plane beyond its edge, on its riser below its front plane (not
+    /// a candidate of the front plane: near the corner a band of the riser
+    /// and the front plane's near part make a plane of their own), or the rest.
     fn keep(&mut self, ray: usize, p: Vector3<f64>) {
         let Some(last) = self.kept.get_mut(ray) else {
             return;
@@ -364,13 +384,20 @@ impl TerrainEstimator {
         *last = p;
         let q = Weighted { p, w: 1.0 };
         let tol = self.config.tolerance;
-        match self.sorter {
-            Some((front, point, ahead))
-                if front.distance(&p).abs() <= tol && ahead.dot(&(p - point)) > tol =>
-            {
-                self.front_points.push(q)
-            }
-            _ => self.points.push(q),
+        let Some(k) = self.sorter else {
+            self.points.push(q);
+            return;
+        };
+        let on_front = k.front.distance(&p).abs() <= tol;
+        if on_front && k.ahead.dot(&(p - k.edge_point)) > tol {
+            self.front_points.push(q);
+        } else if let EdgePlane::Riser(r) = k.edge
+            && r.distance(&p).abs() <= tol
+            && k.front.distance(&p) < -tol
+        {
+            self.riser_points.push(q);
+        } else {
+            self.points.push(q);
         }
     }
 
@@ -413,15 +440,14 @@ impl TerrainEstimator {
         .map(upward);
         // the riser: above the rear plane, below the front one
         self.fit_points.clear();
-        for q in &self.points.items {
+        for q in self.riser_points.items.iter().chain(&self.points.items) {
             if q.p.z > tol && front.is_none_or(|f| f.distance(&q.p) < -tol) {
                 self.fit_points.push(*q);
             }
         }
-        let search = self.search(15, 0.005);
-        let riser = plane::ransac(&self.fit_points, &search, &mut self.rng, |n| {
-            n.z.abs() < COS_MAX_TILT
-        });
+        // its lean is not fitted: perpendicular to the front plane where
+        // that is known (as the plants' steps are), else vertical
+        let riser = self.riser_plane(front.map_or(Vector3::z(), |f| f.normal));
         let rear_end = line::ransac(
             &self.frontier.items,
             self.config.max_spacing / 2.0 + tol,
@@ -490,6 +516,50 @@ impl TerrainEstimator {
         })
     }
 
+    /// The riser through `self.fit_points`, containing the direction `up`:
+    /// a RANSAC line through the points seen along `up`. A riser's points
+    /// span a band a few centimetres high and the sensor's noise across it
+    /// is of the same order, so the points fix its line but not its lean.
+    fn riser_plane(&mut self, up: Vector3<f64>) -> Option<Plane> {
+        let a = up
+            .cross(&Vector3::x())
+            .try_normalize(1e-6)
+            .unwrap_or_else(|| up.cross(&Vector3::y()).normalize());
+        let b = up.cross(&a);
+        self.flat.clear();
+        for q in &self.fit_points {
+            self.flat.push(Vector2::new(a.dot(&q.p), b.dot(&q.p)));
+        }
+        let tol = self.config.tolerance;
+        let l = line::ransac(
+            &self.flat,
+            tol,
+            self.config.iterations,
+            15,
+            0.01,
+            &mut self.rng,
+        )?;
+        let along = a * l.direction.x + b * l.direction.y;
+        let normal = along.cross(&up).normalize();
+        let point = a * l.point.x + b * l.point.y;
+        let inliers = self
+            .fit_points
+            .iter()
+            .filter(|q| normal.dot(&(q.p - point)).abs() <= tol);
+        let (count, height) = inliers.fold((0usize, 0.0), |(n, h), q| (n + 1, h + up.dot(&q.p)));
+        let point = point + up * (height / count.max(1) as f64);
+        Some(Plane {
+            point,
+            normal,
+            // the lean is given, not fitted: no lever arm across the edge
+            axes: [along, Vector3::zeros()],
+            spread: [l.spread, 1.0],
+            rms: l.rms,
+            weight: l.inliers as f64,
+            inliers: l.inliers,
+        })
+    }
+
     /// The front plane fitted again to its inliers that lie beyond the edge
     /// by more than the tolerance: near the edge a riser's points and the
     /// rear plane's are within the tolerance of the front plane too.
@@ -513,7 +583,12 @@ impl TerrainEstimator {
             }
         }
         let refit = plane::fit(self.fit_points.iter().copied()).map(upward)?;
-        self.sorter = Some((refit, point, ahead));
+        self.sorter = Some(Sorter {
+            front: refit,
+            edge_point: point,
+            ahead,
+            edge: *edge,
+        });
         (refit.inliers >= 30 && refit.spread[1] >= 0.02 && refit.normal.z >= COS_MAX_TILT)
             .then_some(refit)
     }

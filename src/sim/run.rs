@@ -146,7 +146,7 @@ impl RobotVisitor for Runner<'_> {
         let mut sensing = sc
             .sensor
             .as_ref()
-            .map(|s| super::sensing::Sensing::new(s, params.dt));
+            .map(|s| super::sensing::Sensing::new(s, params.dt, told));
         let mut status = controller::Status::new(ctl.phase());
         let mut writer = if self.options.write {
             std::fs::create_dir_all(&sc.output)
@@ -170,9 +170,7 @@ impl RobotVisitor for Runner<'_> {
             if let Some(sensing) = sensing.as_mut() {
                 let body = plant.body();
                 let r1 = *body.frame(1);
-                if let Some(estimate) =
-                    sensing.cycle(g, &front, body.head(), &r1, &seen, &status, &told)
-                {
+                if let Some(estimate) = sensing.cycle(g, &front, body.head(), &r1, &seen, &status) {
                     // a refused estimate leaves the one in use
                     let _ = ctl.set_terrain(estimate);
                 }

@@ -6,8 +6,8 @@
 //! fields marked optional in `scenarios/condition1.toml`.
 
 use super::faults::Faults;
-use super::range_sensor::SensorConfig;
 use super::verdict::{Bars, BarsFile};
+use crate::sensor::{SensorConfig, told_terrain};
 use crate::setup::{Kind, Setup, hint};
 use controller::{Params, Terrain};
 use kinematics::file::{FileError, from_toml, read_text};
@@ -153,9 +153,15 @@ impl Scenario {
                 format!("must be finite and positive, found {}", raw.duration),
             ));
         }
-        let setup = Setup::new(file, text, root, raw.robot, raw.terrain, raw.controller)?;
+        let mut setup = Setup::new(file, text, root, raw.robot, raw.terrain, raw.controller)?;
         if let Some(sensor) = &raw.sensor {
             sensor.check().map_err(|(k, r)| at(&k, r))?;
+            setup.sensor = Some(sensor.clone());
+            setup.start = Some([
+                raw.initial.head[0],
+                raw.initial.head[1],
+                raw.initial.heading,
+            ]);
         }
         let told = raw
             .sensor
@@ -191,18 +197,6 @@ impl Scenario {
             bars: raw.bars.over(Bars::kinematic()),
             physics_bars: raw.physics_bars.over(Bars::physics()),
         })
-    }
-}
-
-/// What a robot with a range sensor is told: a level step (height zero)
-/// whose edge lies `within` ahead of the head at `head`, across its
-/// initial `heading`. The estimate replaces it once the scans show the step.
-pub fn told_terrain(head: [f64; 2], heading: f64, within: f64) -> Terrain {
-    // the head's x axis points backward: the robot moves along -[cos, sin]
-    let (s, c) = heading.sin_cos();
-    Terrain {
-        p_front: [head[0] - within * c, head[1] - within * s, 0.0],
-        theta_front: [0.0, 0.0, (-s).atan2(-c)],
     }
 }
 

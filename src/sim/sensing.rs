@@ -1,28 +1,17 @@
 //! The robot measuring the terrain itself (a scenario with a `[sensor]`):
 //! each cycle the range sensor scans from the true head pose, the
-//! estimator reads the scans from the measured one, the wheels resting on
-//! the front plane add their contacts, and the controller is given the new
-//! estimate ([`controller::Controller::set_terrain`]), its changes limited
-//! per cycle so that no switch sees a jump.
+//! estimate ([`crate::estimating`]) reads the scans from the measured one
+//! with the contacts of the wheels resting on the front plane, and the
+//! estimate's error against the true terrain is kept for the log.
 
-use super::range_sensor::{RangeSensor, SensorConfig, rays};
+use super::range_sensor::RangeSensor;
+use crate::estimating::{Estimating, nearest_on_edge};
+use crate::sensor::SensorConfig;
 use controller::{Measurement, Phase, Status, Terrain};
-use estimator::{Config, Estimate, Ray, Seen, TerrainEstimator};
+use estimator::Seen;
 use kinematics::Geometry;
 use kinematics::frames::FrontPlane;
-use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
-
-/// The most an estimate in use moves per control cycle: its edge \[m\] and
-/// its attitude \[rad\].
-const MAX_MOVE: f64 = 0.002;
-const MAX_TURN: f64 = 0.2 * std::f64::consts::PI / 180.0;
-
-/// An estimate is given to the controller once its reported uncertainty
-/// (one standard deviation) is within these: the height and the edge \[m\],
-/// the attitude \[rad\].
-const GIVE_HEIGHT: f64 = 0.003;
-const GIVE_EDGE: f64 = 0.003;
-const GIVE_ANGLE: f64 = 0.3 * std::f64::consts::PI / 180.0;
+use nalgebra::{Matrix3, Rotation3, Vector3};
 
 /// How far an estimate is from the truth, at the true edge's point nearest the head.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -52,10 +41,8 @@ pub struct EstimateRow {
 
 pub struct Sensing {
     sensor: RangeSensor,
-    estimator: TerrainEstimator,
+    estimating: Estimating,
     scans: usize,
-    /// The estimate in use, once one has been given.
-    in_use: Option<Terrain>,
     pub rows: Vec<EstimateRow>,
 }
 
@@ -77,52 +64,12 @@ pub fn error_of(estimate: &Terrain, truth: &FrontPlane<f64>, head: &Vector3<f64>
     }
 }
 
-/// The point of `plane`'s edge nearest `p`.
-fn nearest_on_edge(plane: &FrontPlane<f64>, p: &Vector3<f64>) -> Vector3<f64> {
-    let e: Vector3<f64> = plane.rotation.column(1).into_owned();
-    plane.origin + e * e.dot(&(p - plane.origin))
-}
-
-/// `from` moved toward `to` by at most `MAX_MOVE` (of the edge, across its
-/// line) and `MAX_TURN` (of the attitude).
-fn toward(from: &Terrain, to: &Terrain) -> Terrain {
-    let (a, b) = (
-        FrontPlane::new(from.p_front, from.theta_front),
-        FrontPlane::new(to.p_front, to.theta_front),
-    );
-    let qa = UnitQuaternion::from_matrix(&a.rotation);
-    let qb = UnitQuaternion::from_matrix(&b.rotation);
-    let angle = qa.angle_to(&qb);
-    let q = if angle > MAX_TURN {
-        qa.slerp(&qb, MAX_TURN / angle)
-    } else {
-        qb
-    };
-    let q_old = nearest_on_edge(&a, &b.origin);
-    let step = b.origin - q_old;
-    let p = q_old + step * (MAX_MOVE / step.norm().max(MAX_MOVE));
-    let r: Matrix3<f64> = q.to_rotation_matrix().into_inner();
-    let (roll, pitch, yaw) = Rotation3::from_matrix_unchecked(r).euler_angles();
-    Terrain {
-        p_front: p.into(),
-        theta_front: [roll, pitch, yaw],
-    }
-}
-
 impl Sensing {
-    pub fn new(config: &SensorConfig, dt: f64) -> Self {
-        let est = Config {
-            range_max: config.range_max,
-            range_noise: config.range_noise.max(1e-4),
-            tolerance: 3.0 * config.range_noise + 0.002,
-            seed: config.seed ^ 0x5EED,
-            ..Config::default()
-        };
+    pub fn new(config: &SensorConfig, dt: f64, told: Terrain) -> Self {
         Sensing {
-            estimator: TerrainEstimator::new(est, config.fan.len(), config.max_rays()),
+            estimating: Estimating::new(config, told),
             scans: config.scans_per_cycle(dt),
             sensor: RangeSensor::new(config.clone()),
-            in_use: None,
             rows: Vec::new(),
         }
     }
@@ -139,7 +86,6 @@ impl Sensing {
         r1: &Matrix3<f64>,
         seen: &Measurement<NJ>,
         status: &Status,
-        told: &Terrain,
     ) -> Option<Terrain> {
         // the head frame as measured: the true one turned onto the measured axis
         let e1: Vector3<f64> = r1.column(0).into_owned();
@@ -147,96 +93,27 @@ impl Sensing {
             .unwrap_or_else(Rotation3::identity);
         let r1_seen = turn * r1;
         let head_seen = Vector3::from(seen.head_position);
-        let (origin, fans) = rays(&self.sensor.config, &head_seen, &r1_seen);
         for _ in 0..self.scans {
             let ranges = self.sensor.read(truth, head, r1);
-            add_scans(&mut self.estimator, &origin, &fans, &ranges);
+            self.estimating.add_scan(&head_seen, &r1_seen, &ranges);
         }
-        let in_use = self.in_use.unwrap_or(*told);
-        self.add_contacts(g, &r1_seen, seen, status, &in_use);
-        // p_front stays where the estimate in use has it along the edge
-        let near = self
-            .in_use
-            .map_or([head_seen.x, head_seen.y], |t| [t.p_front[0], t.p_front[1]]);
-        let latest = self.estimator.estimate(near);
-        let mut given = None;
-        if let Some(e) = latest.filter(good_enough) {
-            let next = match self.in_use {
-                Some(old) => toward(&old, &e.terrain),
-                None => e.terrain,
-            };
-            if next.check().is_ok() {
-                self.in_use = Some(next);
-                given = Some(next);
-            }
-        }
-        let now = self.in_use.unwrap_or(*told);
+        self.estimating
+            .add_contacts(g, &head_seen, &r1_seen, &seen.psi, status);
+        let given = self.estimating.update([head_seen.x, head_seen.y]);
+        let now = self.estimating.in_use();
         self.rows.push(EstimateRow {
             t: seen.t,
             phase: status.phase,
-            latest: latest.map(|e| (e.seen, error_of(&e.terrain, truth, head), e.sigma)),
+            latest: self
+                .estimating
+                .latest()
+                .map(|e| (e.seen, error_of(&e.terrain, truth, head), e.sigma)),
             in_use: now,
             in_use_error: error_of(&now, truth, head),
             given: given.is_some(),
         });
         given
     }
-
-    fn add_contacts<const NJ: usize>(
-        &mut self,
-        g: &Geometry,
-        r1: &Matrix3<f64>,
-        seen: &Measurement<NJ>,
-        status: &Status,
-        in_use: &Terrain,
-    ) {
-        let on_front = |k: usize| match status.phase {
-            Phase::OnFront => true,
-            Phase::Straddle => k <= status.i_fe && status.rests_wheel(k),
-            Phase::Approach | Phase::HeadAdaptive => false,
-        };
-        if !(1..=g.wheels).any(on_front) {
-            return;
-        }
-        let body =
-            kinematics::body::from_head(g, Vector3::from(seen.head_position), *r1, &seen.psi);
-        let n = FrontPlane::new(in_use.p_front, in_use.theta_front).normal();
-        for k in (1..=g.wheels).filter(|&k| on_front(k)) {
-            self.estimator
-                .add_contact((body.wheel(k) - n * g.wheel_radius).into());
-        }
-    }
-}
-
-/// One scan of every fan into `estimator`: the rays from `origin` along
-/// each fan's directions, with the ranges read along them.
-pub fn add_scans(
-    estimator: &mut TerrainEstimator,
-    origin: &Vector3<f64>,
-    fans: &[Vec<Vector3<f64>>],
-    ranges: &[Vec<f64>],
-) {
-    for (f, (dirs, ranges)) in fans.iter().zip(ranges).enumerate() {
-        let scan: Vec<Ray> = dirs
-            .iter()
-            .zip(ranges)
-            .map(|(d, &range)| Ray {
-                origin: (*origin).into(),
-                direction: (*d).into(),
-                range,
-            })
-            .collect();
-        estimator.add_scan(f, &scan);
-    }
-}
-
-/// Whether an estimate's reported uncertainty is small enough to be given.
-fn good_enough(e: &Estimate) -> bool {
-    let s = &e.sigma;
-    s.height <= GIVE_HEIGHT
-        && s.edge <= GIVE_EDGE
-        && s.yaw <= GIVE_ANGLE
-        && s.tilt.is_none_or(|t| t <= GIVE_ANGLE)
 }
 
 fn seen_name(s: Seen) -> &'static str {

@@ -1,0 +1,178 @@
+//! The terrain estimate as a controller takes it, for a robot with a range
+//! sensor on its head (docs/sensing.md): scans and wheel contacts into the
+//! [`estimator`], and the estimate to give the controller
+//! ([`controller::Controller::set_terrain`]) once its reported uncertainty
+//! is small, its changes limited per cycle so that no switch sees a jump.
+//! The simulation and the line protocol both drive it.
+
+use crate::sensor::{self, SensorConfig};
+use controller::{Phase, Status, Terrain};
+use estimator::{Config, Estimate, Ray, TerrainEstimator};
+use kinematics::Geometry;
+use kinematics::frames::FrontPlane;
+use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
+
+/// The most an estimate in use moves per control cycle: its edge \[m\] and
+/// its attitude \[rad\].
+const MAX_MOVE: f64 = 0.002;
+const MAX_TURN: f64 = 0.2 * std::f64::consts::PI / 180.0;
+
+/// An estimate is given to the controller once its reported uncertainty
+/// (one standard deviation) is within these: the height and the edge \[m\],
+/// the attitude \[rad\].
+const GIVE_HEIGHT: f64 = 0.003;
+const GIVE_EDGE: f64 = 0.003;
+const GIVE_ANGLE: f64 = 0.3 * std::f64::consts::PI / 180.0;
+
+/// The estimator of a sensor, the terrain the robot was told, and the
+/// estimate in use.
+pub struct Estimating {
+    config: SensorConfig,
+    estimator: TerrainEstimator,
+    told: Terrain,
+    in_use: Option<Terrain>,
+    latest: Option<Estimate>,
+    /// One fan's rays, sized once.
+    scan: Vec<Ray>,
+}
+
+impl Estimating {
+    pub fn new(config: &SensorConfig, told: Terrain) -> Self {
+        let est = Config {
+            range_max: config.range_max,
+            range_noise: config.range_noise.max(1e-4),
+            tolerance: 3.0 * config.range_noise + 0.002,
+            seed: config.seed ^ 0x5EED,
+            ..Config::default()
+        };
+        Estimating {
+            estimator: TerrainEstimator::new(est, config.fan.len(), config.max_rays()),
+            config: config.clone(),
+            told,
+            in_use: None,
+            latest: None,
+            scan: Vec::with_capacity(config.max_rays()),
+        }
+    }
+
+    pub fn config(&self) -> &SensorConfig {
+        &self.config
+    }
+
+    /// The terrain the controller uses: the last estimate given, or the told one.
+    pub fn in_use(&self) -> Terrain {
+        self.in_use.unwrap_or(self.told)
+    }
+
+    /// The last estimate, given or not.
+    pub fn latest(&self) -> Option<&Estimate> {
+        self.latest.as_ref()
+    }
+
+    /// One scan of every fan (`ranges[fan][ray]`, NaN for a dropout) read
+    /// with the head at `head` with head-link frame `r1` (world frame).
+    pub fn add_scan<F: AsRef<[f64]>>(
+        &mut self,
+        head: &Vector3<f64>,
+        r1: &Matrix3<f64>,
+        ranges: &[F],
+    ) {
+        let origin = sensor::origin(&self.config, head, r1);
+        for (f, (fan, ranges)) in self.config.fan.iter().zip(ranges).enumerate() {
+            self.scan.clear();
+            for (i, &range) in ranges.as_ref().iter().take(fan.rays).enumerate() {
+                self.scan.push(Ray {
+                    origin: origin.into(),
+                    direction: sensor::direction(fan, i, r1).into(),
+                    range,
+                });
+            }
+            self.estimator.add_scan(f, &self.scan);
+        }
+    }
+
+    /// The contacts of the wheels `status` rests on the front plane, for the
+    /// body at head `head` with head-link frame `r1` and joints `psi`.
+    pub fn add_contacts(
+        &mut self,
+        g: &Geometry,
+        head: &Vector3<f64>,
+        r1: &Matrix3<f64>,
+        psi: &[f64],
+        status: &Status,
+    ) {
+        let on_front = |k: usize| match status.phase {
+            Phase::OnFront => true,
+            Phase::Straddle => k <= status.i_fe && status.rests_wheel(k),
+            Phase::Approach | Phase::HeadAdaptive => false,
+        };
+        if !(1..=g.wheels).any(on_front) {
+            return;
+        }
+        let body = kinematics::body::from_head(g, *head, *r1, psi);
+        let t = self.in_use();
+        let n = FrontPlane::new(t.p_front, t.theta_front).normal();
+        for k in (1..=g.wheels).filter(|&k| on_front(k)) {
+            self.estimator
+                .add_contact((body.wheel(k) - n * g.wheel_radius).into());
+        }
+    }
+
+    /// Estimate now (seen from the head at `head`); the terrain to give the
+    /// controller if it changed. The estimate's `p_front` stays where the
+    /// one in use has it along the edge, so the front plane's axes do not
+    /// slide along it as the head moves.
+    pub fn update(&mut self, head: [f64; 2]) -> Option<Terrain> {
+        let near = self.in_use.map_or(head, |t| [t.p_front[0], t.p_front[1]]);
+        self.latest = self.estimator.estimate(near);
+        let e = self.latest.filter(good_enough)?;
+        let next = match self.in_use {
+            Some(old) => toward(&old, &e.terrain),
+            None => e.terrain,
+        };
+        next.check().ok()?;
+        self.in_use = Some(next);
+        Some(next)
+    }
+}
+
+/// Whether an estimate's reported uncertainty is small enough to be given.
+fn good_enough(e: &Estimate) -> bool {
+    let s = &e.sigma;
+    s.height <= GIVE_HEIGHT
+        && s.edge <= GIVE_EDGE
+        && s.yaw <= GIVE_ANGLE
+        && s.tilt.is_none_or(|t| t <= GIVE_ANGLE)
+}
+
+/// The point of `plane`'s edge nearest `p`.
+pub fn nearest_on_edge(plane: &FrontPlane<f64>, p: &Vector3<f64>) -> Vector3<f64> {
+    let e: Vector3<f64> = plane.rotation.column(1).into_owned();
+    plane.origin + e * e.dot(&(p - plane.origin))
+}
+
+/// `from` moved toward `to` by at most `MAX_MOVE` (of the edge, across its
+/// line) and `MAX_TURN` (of the attitude).
+fn toward(from: &Terrain, to: &Terrain) -> Terrain {
+    let (a, b) = (
+        FrontPlane::new(from.p_front, from.theta_front),
+        FrontPlane::new(to.p_front, to.theta_front),
+    );
+    let qa = UnitQuaternion::from_matrix(&a.rotation);
+    let qb = UnitQuaternion::from_matrix(&b.rotation);
+    let angle = qa.angle_to(&qb);
+    let q = if angle > MAX_TURN {
+        qa.slerp(&qb, MAX_TURN / angle)
+    } else {
+        qb
+    };
+    let q_old = nearest_on_edge(&a, &b.origin);
+    let step = b.origin - q_old;
+    let p = q_old + step * (MAX_MOVE / step.norm().max(MAX_MOVE));
+    let r: Matrix3<f64> = q.to_rotation_matrix().into_inner();
+    let (roll, pitch, yaw) = Rotation3::from_matrix_unchecked(r).euler_angles();
+    Terrain {
+        p_front: p.into(),
+        theta_front: [roll, pitch, yaw],
+    }
+}
