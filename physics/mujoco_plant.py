@@ -190,7 +190,7 @@ def build_mjcf(desc, phys):
   <compiler angle="radian" autolimits="true"/>
   <option timestep="{phys.timestep}" gravity="0 0 {-phys.gravity}" integrator="implicitfast" cone="elliptic"/>
   <default>
-    <default class="terrain"><geom contype="0" conaffinity="1" condim="3" friction="1 0 0"/></default>
+    <default class="terrain"><geom group="2" contype="0" conaffinity="1" condim="3" friction="1 0 0"/></default>
     <default class="wheel"><geom contype="1" conaffinity="0" condim="3" friction="{phys.wheel_friction} 0 0"/></default>
     <default class="housing"><geom contype="1" conaffinity="0" condim="3" mass="0" friction="{phys.housing_friction} 0 0" rgba="0.6 0.6 0.7 1"/></default>
   </default>
@@ -323,6 +323,51 @@ class Plant:
         }
 
 
+class RangeSensor:
+    """The range sensor on the head (the scenario's [sensor]): each fan's rays
+    cast with mj_ray against the terrain's geoms only, with the sensor's noise,
+    dropouts (None) and no-return readings (range_max). The rays' geometry
+    is docs/sensing.md's: a fan's centre ray `tilt` below the head link's
+    forward axis, the fan turned by `roll` about it, rays from right to left
+    (roll 0) or from below up (roll pi/2)."""
+
+    TERRAIN_GROUP = np.array([0, 0, 1, 0, 0, 0], dtype=np.uint8)
+
+    def __init__(self, config, model, data):
+        self.c, self.model, self.data = config, model, data
+        self.rng = np.random.default_rng(config.get("seed", 0))
+        self.geomid = np.zeros(1, dtype=np.int32)
+
+    def directions(self, fan, frame):
+        forward, left, up = -frame[:, 0], -frame[:, 1], frame[:, 2]
+        centre = forward * math.cos(fan["tilt"]) - up * math.sin(fan["tilt"])
+        across = left * math.cos(fan["roll"]) + np.cross(centre, left) * math.sin(fan["roll"])
+        alphas = -fan["fov"] / 2 + fan["fov"] * np.arange(fan["rays"]) / (fan["rays"] - 1)
+        dirs = np.outer(np.cos(alphas), centre) + np.outer(np.sin(alphas), across)
+        return dirs / np.linalg.norm(dirs, axis=1, keepdims=True)
+
+    def scan(self, head, frame):
+        """One scan of every fan from the true head pose: lists of ranges."""
+        c = self.c
+        a, b, h = c["mount"]
+        origin = head - frame[:, 0] * a - frame[:, 1] * b + frame[:, 2] * h
+        fans = []
+        for fan in c["fan"]:
+            ranges = []
+            for d in self.directions(fan, frame):
+                r = mujoco.mj_ray(self.model, self.data, origin, d, self.TERRAIN_GROUP, 1, -1, self.geomid)
+                lost = self.rng.random() < c["dropout"]
+                noisy = r + c["range_noise"] * self.rng.standard_normal()
+                if lost:
+                    ranges.append(None)
+                elif r < 0 or noisy >= c["range_max"]:
+                    ranges.append(c["range_max"])
+                else:
+                    ranges.append(max(noisy, 0.0))
+            fans.append(ranges)
+        return fans
+
+
 class Sensors:
     """What the controller sees: the scenario's measurement noise on the truth."""
 
@@ -346,6 +391,16 @@ class Sensors:
         return out
 
 
+def seen_frame(seen):
+    """The seen head frame, row-major, its columns made orthonormal again
+    (the noise turns only its first column, e_1)."""
+    frame = np.array(seen["head_frame"]).reshape(3, 3)
+    e1 = frame[:, 0] / np.linalg.norm(frame[:, 0])
+    e3 = frame[:, 2] - e1 * np.dot(e1, frame[:, 2])
+    e3 /= np.linalg.norm(e3)
+    return np.column_stack([e1, np.cross(e3, e1), e3]).reshape(9).tolist()
+
+
 def run(args):
     phys = PhysicalDefaults()
     for item in args.set:
@@ -365,6 +420,9 @@ def run(args):
     controller = SnakeController(args.scenario, args.snakecross)
     sensors = Sensors(desc["faults"])
     dt = desc["dt"]
+    sensor = desc.get("sensor")
+    ranging = RangeSensor(sensor, plant.model, plant.data) if sensor else None
+    scans_per_cycle = max(1, round(sensor["rate"] * dt)) if sensor else 0
     cycles = round(duration / dt)
     started = time.time()
     record_path = os.path.join(out, "physics.jsonl")
@@ -378,8 +436,17 @@ def run(args):
             seen = sensors.seen(truth)
             e1 = [seen["head_frame"][0], seen["head_frame"][3], seen["head_frame"][6]]
             error = None
+            extra = {}
+            if ranging is not None:
+                head = np.array(truth["head_position"])
+                frame = np.array(truth["head_frame"]).reshape(3, 3)
+                # the scans from the true pose, read by the controller from the seen one
+                extra = {
+                    "head_frame": seen_frame(seen),
+                    "scans": [ranging.scan(head, frame) for _ in range(scans_per_cycle)],
+                }
             try:
-                reply = controller.step(t, seen["head_position"], e1, seen["psi"])
+                reply = controller.step(t, seen["head_position"], e1, seen["psi"], **extra)
                 rates, status = reply["psi_dot"], reply["status"]
             except ControllerError as refused:
                 # a refused measurement: the joints are held for the cycle
@@ -387,6 +454,8 @@ def run(args):
                 error = {"kind": refused.kind, "code": refused.code, "message": refused.message}
             state = plant.advance(rates, dt)
             row = {"t": t, "measurement": truth, "command": rates, "status": status, "plant": state}
+            if error is None and "terrain" in reply:
+                row["terrain"] = reply["terrain"]
             if error is not None:
                 row["error"] = error
             record.write(json.dumps(row) + "\n")

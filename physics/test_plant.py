@@ -120,3 +120,40 @@ class ShortCrossing(unittest.TestCase):
         header = log.splitlines()[0].split(",")
         i_fe = header.index("i_fe")
         self.assertGreaterEqual(int(rows[-1][i_fe]), 2, summary)
+
+
+class RangeSensorOnTheHead(unittest.TestCase):
+    """The range sensor's rays cast in MuJoCo meet the terrain where the
+    scenario's geometry puts it (derived by hand, not by the plant)."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.desc = mp.describe(SNAKECROSS, "scenarios/condition1_sensed.toml")
+        cls.plant = mp.Plant(cls.desc, mp.PhysicalDefaults())
+        cls.config = dict(cls.desc["sensor"], range_noise=0.0, dropout=0.0)
+        cls.sensor = mp.RangeSensor(cls.config, cls.plant.model, cls.plant.data)
+
+    def test_a_level_ray_meets_the_riser_and_a_ray_down_the_ground(self):
+        # heading +x, level: the riser of condition 1 (roll only) is the
+        # plane x = p_front.x; the ground is z = 0
+        frame = np.column_stack([[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]])
+        head = np.array([0.0, 0.146, 0.029])
+        p_front = self.desc["terrain"]["p_front"]
+        mount_up = self.config["mount"][2]
+        level = dict(tilt=0.0, roll=0.0, fov=0.2, rays=3)
+        down = dict(tilt=0.3, roll=0.0, fov=0.2, rays=3)
+        sensor = mp.RangeSensor(dict(self.config, fan=[level, down]), self.plant.model, self.plant.data)
+        ranges = sensor.scan(head, frame)
+        self.assertAlmostEqual(ranges[0][1], p_front[0] - head[0], delta=1e-9)
+        self.assertAlmostEqual(ranges[1][1], (head[2] + mount_up) / np.sin(0.3), delta=1e-9)
+
+    def test_readings_beyond_the_range_read_as_range_max_and_dropouts_as_none(self):
+        frame = np.column_stack([[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]])
+        up = dict(tilt=-0.5, roll=0.0, fov=0.2, rays=3)  # above the step: nothing to meet
+        config = dict(self.config, fan=[up], dropout=0.5)
+        sensor = mp.RangeSensor(config, self.plant.model, self.plant.data)
+        head = np.array([0.0, 0.146, 0.029])
+        readings = [r for _ in range(200) for r in sensor.scan(head, frame)[0]]
+        lost = sum(r is None for r in readings) / len(readings)
+        self.assertAlmostEqual(lost, 0.5, delta=0.07)
+        self.assertTrue(all(r is None or r == config["range_max"] for r in readings))

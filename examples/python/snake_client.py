@@ -48,14 +48,20 @@ class SnakeController:
             bufsize=1,
         )
 
-    def step(self, t, head_position, head_axis, psi, terrain=None):
+    def step(self, t, head_position, head_axis, psi, terrain=None, head_frame=None, scans=None):
         """One cycle. head_position [m] and head_axis (unit, rearward along the
         head link) in the world frame; psi: every joint angle [rad]; terrain:
-        optionally a new estimate {"p_front": [..], "theta_front": [..]}.
-        Returns the reply: {"line", "t", "psi_dot": [...], "status": {...}}."""
+        optionally a new estimate {"p_front": [..], "theta_front": [..]}; for a
+        scenario with a [sensor]: head_frame (R_1 row-major) and scans (each
+        scan a list of fans' ranges, None for a dropout).
+        Returns the reply: {"line", "t", "psi_dot": [...], "status": {...}},
+        with "terrain" (the one in use) where the controller estimates it."""
         m = {"t": t, "head_position": head_position, "head_axis": head_axis, "psi": psi}
         if terrain is not None:
             m["terrain"] = terrain
+        if scans is not None:
+            m["head_frame"] = head_frame
+            m["scans"] = scans
         self.proc.stdin.write(json.dumps(m) + "\n")
         self.proc.stdin.flush()
         reply = json.loads(self.proc.stdout.readline())

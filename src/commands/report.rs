@@ -51,6 +51,10 @@ pub fn run(
             rec.refused.len()
         );
     }
+    if sc.sensor.is_some() {
+        summary +=
+            &snakecross::sim::sensing::summary(&snakecross::sim::sensing::rows_of(&sc, &rec.rows));
+    }
     let verdict = judge(
         &metrics,
         &rec.ended,

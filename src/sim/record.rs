@@ -23,6 +23,9 @@ struct Cycle {
     #[serde(default)]
     error: Option<serde_json::Value>,
     plant: PlantRecord,
+    /// The terrain the controller used, where it estimated it (a `[sensor]`).
+    #[serde(default)]
+    terrain: Option<controller::Terrain>,
 }
 
 #[derive(Deserialize)]
@@ -91,7 +94,7 @@ pub fn read(sc: &Scenario, path: &Path) -> Result<Record> {
         };
         last = status;
         let mut row = Row {
-            terrain_in_use: None,
+            terrain_in_use: c.terrain,
             t: c.t,
             status,
             measurement: Sensed {

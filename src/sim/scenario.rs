@@ -121,6 +121,7 @@ impl Scenario {
             "output": self.output,
             "simulation": self.simulation,
             "faults": self.faults,
+            "sensor": self.sensor,
         })
     }
 

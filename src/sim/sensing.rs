@@ -124,6 +124,28 @@ fn seen_name(s: Seen) -> &'static str {
     }
 }
 
+/// The estimate rows of a plant's record, from the terrain the controller
+/// replied it used each cycle (the latest estimate itself is not recorded).
+pub fn rows_of(sc: &super::scenario::Scenario, rows: &[super::log::Row]) -> Vec<EstimateRow> {
+    let t = &sc.setup.terrain;
+    let truth = FrontPlane::new(t.p_front, t.theta_front);
+    let told = sc.terrain_estimate();
+    rows.iter()
+        .map(|r| {
+            let in_use = r.terrain_in_use.unwrap_or(told);
+            let head = Vector3::from(r.measurement.head_position);
+            EstimateRow {
+                t: r.t,
+                phase: r.status.phase,
+                latest: None,
+                in_use,
+                in_use_error: error_of(&in_use, &truth, &head),
+                given: in_use != told,
+            }
+        })
+        .collect()
+}
+
 /// `estimate.csv`: one row per cycle, the latest estimate's error and
 /// reported uncertainty and the error of the terrain in use (mm and degrees).
 pub fn write_csv(path: &std::path::Path, rows: &[EstimateRow]) -> std::io::Result<()> {
@@ -186,8 +208,13 @@ pub fn summary(rows: &[EstimateRow]) -> String {
     };
     let first = rows.iter().find(|r| r.given);
     let mut s = String::from("terrain estimate (range sensor), error of the estimate in use:\n");
-    match first.and_then(|r| r.latest.map(|l| (r.t, l.0))) {
-        Some((t, seen)) => s += &format!("  first given at t = {t:.1} s ({})\n", seen_name(seen)),
+    match first {
+        Some(r) => {
+            let seen = r
+                .latest
+                .map_or(String::new(), |l| format!(" ({})", seen_name(l.0)));
+            s += &format!("  first given at t = {:.1} s{seen}\n", r.t);
+        }
         None => s += "  never given: the controller kept what it was told\n",
     }
     let ham = rows.iter().position(|r| r.phase == Phase::HeadAdaptive);
