@@ -178,6 +178,22 @@ enum EdgePlane {
 }
 
 impl EdgePlane {
+    /// How unsure the fit is of the edge: the standard deviation of its
+    /// position at its centre \[m\] plus that of its direction \[rad\] over
+    /// a metre.
+    fn doubt(&self, noise: f64, spacing: f64) -> f64 {
+        match self {
+            EdgePlane::Riser(r) => {
+                r.offset_sigma(noise, &r.point) + r.turn_sigma(noise, &Vector3::z())
+            }
+            EdgePlane::RearEnd(l) => {
+                let n = (l.inliers as f64).sqrt();
+                let sample = l.rms.max(spacing / 12f64.sqrt());
+                sample / n + sample / (l.spread * n).max(1e-12)
+            }
+        }
+    }
+
     fn plane(&self) -> Plane {
         match self {
             EdgePlane::Riser(p) => *p,
@@ -221,7 +237,8 @@ pub struct TerrainEstimator {
     /// (the robot at rest) adds nothing.
     kept: Vec<Vector3<f64>>,
     contacts: Ring<Weighted>,
-    frontier: Ring<Vector2<f64>>,
+    /// Samples of the rear plane's end: `[x, y]` and the rear point's `z`.
+    frontier: Ring<Vector3<f64>>,
     tops: Ring<Top>,
     /// Each ray's last reading (fans one after the other), for the end of
     /// the rear plane seen from one scan to the next.
@@ -261,7 +278,7 @@ impl TerrainEstimator {
             rays_per_fan,
             edge_plane: None,
             sensor_at: Vector3::zeros(),
-            fit_points: Vec::with_capacity(config.capacity + contacts),
+            fit_points: Vec::with_capacity(3 * config.capacity + contacts),
             flat: Vec::with_capacity(2 * config.capacity),
             top_points: Vec::with_capacity(config.capacity / 4),
             rng: SplitMix64::new(config.seed),
@@ -316,7 +333,8 @@ impl TerrainEstimator {
         let on_rear = o + d * (-o.z / d.z);
         let gap = (on_rear.xy() - rear.xy()).norm();
         if gap <= self.config.max_spacing {
-            self.frontier.push((on_rear.xy() + rear.xy()) / 2.0);
+            let mid = (on_rear.xy() + rear.xy()) / 2.0;
+            self.frontier.push(Vector3::new(mid.x, mid.y, rear.z));
         }
     }
 
@@ -448,8 +466,17 @@ impl TerrainEstimator {
         // its lean is not fitted: perpendicular to the front plane where
         // that is known (as the plants' steps are), else vertical
         let riser = self.riser_plane(front.map_or(Vector3::z(), |f| f.normal));
+        // the rear plane ends where its last point lies above the front
+        // plane: where a front plane rises through z = 0 beyond the edge, its
+        // own points near z = 0 make an end of their own
+        self.flat.clear();
+        for q in &self.frontier.items {
+            if front.is_none_or(|f| q.z - height_at(&f, &q.xy()) > tol) {
+                self.flat.push(q.xy());
+            }
+        }
         let rear_end = line::ransac(
-            &self.frontier.items,
+            &self.flat,
             self.config.max_spacing / 2.0 + tol,
             self.config.iterations,
             10,
@@ -470,8 +497,16 @@ impl TerrainEstimator {
             },
             (r, d) => r.or(d),
         };
-        if seen.is_some() {
-            self.edge_plane = seen;
+        // the edge does not move: a fit replaces the one kept only where it
+        // is surer of it (once the edge is behind the head, what is left of
+        // its points and the stray ones beside it fit worse)
+        let spacing = self.config.max_spacing;
+        if let Some(new) = seen
+            && self
+                .edge_plane
+                .is_none_or(|old| new.doubt(noise, spacing) <= old.doubt(noise, spacing))
+        {
+            self.edge_plane = Some(new);
         }
         let edge = self.edge_plane?;
         let Some(front) = front else {
@@ -683,6 +718,12 @@ impl TerrainEstimator {
             edge_points: self.top_points.len(),
         })
     }
+}
+
+/// The height of the (not vertical) plane `p` above the horizontal point `q`.
+fn height_at(p: &Plane, q: &Vector2<f64>) -> f64 {
+    let n = p.normal;
+    p.point.z - (n.x * (q.x - p.point.x) + n.y * (q.y - p.point.y)) / n.z
 }
 
 /// The plane with its normal upward.
