@@ -92,7 +92,9 @@ impl Estimating {
     }
 
     /// The contacts of the wheels `status` rests on the front plane, for the
-    /// body at head `head` with head-link frame `r1` and joints `psi`.
+    /// body at head `head` with head-link frame `r1` and joints `psi`; past
+    /// the approach, the edge is kept as measured
+    /// ([`estimator::TerrainEstimator::freeze_edge`]).
     pub fn add_contacts(
         &mut self,
         g: &Geometry,
@@ -101,6 +103,10 @@ impl Estimating {
         psi: &[f64],
         status: &Status,
     ) {
+        if status.phase != Phase::Approach {
+            // the head is over the edge: the edge as measured on the way to it
+            self.estimator.freeze_edge();
+        }
         let on_front = |k: usize| match status.phase {
             Phase::OnFront => true,
             Phase::Straddle => k <= status.i_fe && status.rests_wheel(k),

@@ -247,6 +247,8 @@ pub struct TerrainEstimator {
     /// The last riser or end of the rear plane found (the edge's plane, and
     /// its line's samples for a step down): used once it is out of sight.
     edge_plane: Option<EdgePlane>,
+    /// The edge kept as it is from now on ([`TerrainEstimator::freeze_edge`]).
+    edge_frozen: bool,
     /// The sensor's origin in the last scan (on the rear plane's side of a
     /// step up's riser while the front plane is out of sight).
     sensor_at: Vector3<f64>,
@@ -277,6 +279,7 @@ impl TerrainEstimator {
             last: vec![Reading::Unknown; fans * rays_per_fan],
             rays_per_fan,
             edge_plane: None,
+            edge_frozen: false,
             sensor_at: Vector3::zeros(),
             fit_points: Vec::with_capacity(3 * config.capacity + contacts),
             flat: Vec::with_capacity(2 * config.capacity),
@@ -301,6 +304,15 @@ impl TerrainEstimator {
         self.tops.items.clear();
         self.last.fill(Reading::Unknown);
         self.edge_plane = None;
+        self.edge_frozen = false;
+    }
+
+    /// Keep the edge found as it is from now on (the front plane is still
+    /// refined): once the head is over the edge, the sensor sees the riser
+    /// from above or not at all, worse than it did on the way to it. No
+    /// effect before an edge is found.
+    pub fn freeze_edge(&mut self) {
+        self.edge_frozen = self.edge_plane.is_some();
     }
 
     fn read(&self, ray: &Ray) -> Reading {
@@ -502,6 +514,7 @@ impl TerrainEstimator {
         // its points and the stray ones beside it fit worse)
         let spacing = self.config.max_spacing;
         if let Some(new) = seen
+            && !self.edge_frozen
             && self
                 .edge_plane
                 .is_none_or(|old| new.doubt(noise, spacing) <= old.doubt(noise, spacing))

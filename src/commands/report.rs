@@ -52,8 +52,12 @@ pub fn run(
         );
     }
     if sc.sensor.is_some() {
-        summary +=
-            &snakecross::sim::sensing::summary(&snakecross::sim::sensing::rows_of(&sc, &rec.rows));
+        use snakecross::sim::{plot, sensing};
+        let estimates = sensing::rows_of(&sc, &rec.rows);
+        summary += &sensing::summary(&estimates);
+        sensing::write_csv(&sc.output.join("estimate.csv"), &estimates)?;
+        plot::estimate(&sc.output.join("estimate.svg"), &estimates)
+            .map_err(|e| anyhow::anyhow!("plotting: {e}"))?;
     }
     let verdict = judge(
         &metrics,
