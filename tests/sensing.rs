@@ -176,14 +176,7 @@ fn nothing_is_estimated_from_the_rear_plane_alone() {
 /// 0.3 deg of the truth.
 fn crosses_measuring_the_terrain(name: &str) {
     let sc = scenario(name);
-    let result = run(
-        &sc,
-        RunOptions {
-            write: false,
-            progress: false,
-        },
-    )
-    .unwrap();
+    let result = run(&sc, RunOptions::default()).unwrap();
     let verdict = judge(
         &result.metrics,
         &result.ended,

@@ -10,6 +10,7 @@ use super::faults::Noise;
 use super::metrics::Metrics;
 use super::run::{RunOptions, run};
 use super::scenario::Scenario;
+use super::sensing::{EstimateError, EstimateRow};
 use super::verdict::{BAR_ORDER, judge};
 use kinematics::file::{FileError, from_toml, read_text};
 use kinematics::frames::FrontPlane;
@@ -208,6 +209,10 @@ pub struct Outcome {
     pub ended: String,
     pub metrics: Metrics,
     pub failed: Vec<&'static str>,
+    /// With a range sensor: the error of the terrain in use at the head
+    /// adaptive motion's start, and the largest of each of its parts once
+    /// an estimate was given.
+    pub estimate: Option<(Option<EstimateError>, EstimateError)>,
 }
 
 impl Outcome {
@@ -239,28 +244,70 @@ pub fn run_family(family: &Family, root: &Path) -> anyhow::Result<Vec<Outcome>> 
                 sc.setup.geometry.joint_limit,
             )
             .failed();
+            let estimate =
+                (!result.estimates.is_empty()).then(|| estimate_figures(&result.estimates));
             Ok(Outcome {
                 case: *case,
                 ended: result.ended,
                 metrics: result.metrics,
                 failed,
+                estimate,
             })
         })
         .collect()
 }
 
-/// The table's header and one row per run (CSV).
+/// The error of the terrain in use at the head adaptive motion's start, and
+/// the largest of each part of it once an estimate was given.
+fn estimate_figures(rows: &[EstimateRow]) -> (Option<EstimateError>, EstimateError) {
+    let at_start = rows
+        .iter()
+        .find(|r| r.phase == controller::Phase::HeadAdaptive)
+        .map(|r| r.in_use_error);
+    let given = rows.iter().skip_while(|r| !r.given);
+    let worst = given.fold(EstimateError::default(), |w, r| {
+        let e = r.in_use_error;
+        EstimateError {
+            height: w.height.max(e.height.abs()),
+            tilt: w.tilt.max(e.tilt),
+            edge: w.edge.max(e.edge),
+            yaw: w.yaw.max(e.yaw.abs()),
+        }
+    });
+    (at_start, worst)
+}
+
+/// An estimate error's four parts for the table: mm, deg, mm, deg.
+fn error_columns(e: Option<EstimateError>) -> String {
+    e.map_or(",,,".into(), |e| {
+        format!(
+            "{:.3},{:.4},{:.3},{:.4}",
+            e.height * 1e3,
+            e.tilt.to_degrees(),
+            e.edge * 1e3,
+            e.yaw.to_degrees()
+        )
+    })
+}
+
+/// The table's header and one row per run (CSV); a family with a range
+/// sensor has the estimate's columns too.
 pub fn table(outcomes: &[Outcome]) -> String {
+    let sensed = outcomes.iter().any(|o| o.estimate.is_some());
     let mut s = String::from(
-        "run,height_m,roll_rad,pitch_rad,edge_yaw_rad,distance_m,heading_rad,passed,crossed,on_front_s,head_rms_mm,clearance_mm,clearance_link,clearance_t_s,support_margin_mm,support_margin_t_s,speed_limited_cycles,angle_limited_cycles,failed,ended\n",
+        "run,height_m,roll_rad,pitch_rad,edge_yaw_rad,distance_m,heading_rad,passed,crossed,on_front_s,head_rms_mm,clearance_mm,clearance_link,clearance_t_s,support_margin_mm,support_margin_t_s,speed_limited_cycles,angle_limited_cycles,failed,ended",
     );
+    if sensed {
+        s += ",est_ham_height_mm,est_ham_tilt_deg,est_ham_edge_mm,est_ham_yaw_deg,est_max_height_mm,est_max_tilt_deg,est_max_edge_mm,est_max_yaw_deg";
+    }
+    s.push('\n');
     for (i, o) in outcomes.iter().enumerate() {
         let (c, m) = (&o.case, &o.metrics);
         let on_front = m
             .reached_front_at
             .map_or(String::new(), |t| format!("{t:.1}"));
         s += &format!(
-            "{},{:.4},{:.4},{:.4},{:.4},{:.3},{:.4},{},{},{},{:.3},{:.3},{},{:.1},{:.2},{:.1},{},{},{},\"{}\"\n",
+            "{},{:.4},{:.4},{:.4},{:.4},{:.3},{:.4},{},{},{},{:.3},{:.3},{},{:.1},{:.2},{:.1},{},{},{},\"{}\"",
             i + 1,
             c.height,
             c.roll,
@@ -282,6 +329,15 @@ pub fn table(outcomes: &[Outcome]) -> String {
             o.failed.join(" "),
             o.ended.replace('"', "'"),
         );
+        if sensed {
+            let (at_start, worst) = o.estimate.unwrap_or_default();
+            s += &format!(
+                ",{},{}",
+                error_columns(at_start),
+                error_columns(Some(worst))
+            );
+        }
+        s.push('\n');
     }
     s
 }
