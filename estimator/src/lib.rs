@@ -20,13 +20,18 @@
 //!   among planes tilted at most 45° (the controller's limit), then
 //!   weighted total least squares over its inliers;
 //! - the **riser** of a step up: the candidates above the rear plane and
-//!   below the front one, fitted the same way among planes tilted more than
-//!   45°; the edge is where it meets the front plane;
+//!   below the front one, seen along the front plane's normal (the vertical
+//!   while it is unseen), and a RANSAC line through them: the riser is taken
+//!   perpendicular to the front plane, its lean not fitted (its points fix
+//!   its line only); the edge is where it meets the front plane;
 //! - the **end of the rear plane** of a step down: the rear plane's last
 //!   point before a ray that falls past it (in one scan, or one ray from one
-//!   scan to the next), halfway to where that ray would have met `z = 0`;
-//!   a line through these samples (RANSAC, then least squares); the edge is
-//!   where the vertical plane through it meets the front plane;
+//!   scan to the next), halfway to where that ray would have met `z = 0`,
+//!   where that point lies above the front plane; a line through these
+//!   samples (RANSAC, then least squares); the edge is where the vertical
+//!   plane through it meets the front plane;
+//! - the edge does not move: a new fit replaces the one kept only where it
+//!   is surer of it, and none does after [`TerrainEstimator::freeze_edge`];
 //! - before the head rises above a step up, the front plane is out of
 //!   sight: the riser's top (the last riser point of a scan before a ray
 //!   that passes over it) gives the edge line, and the front plane is taken
