@@ -183,20 +183,36 @@ enum EdgePlane {
 }
 
 impl EdgePlane {
+    /// The standard deviations of the edge's position at `at` \[m\] and of
+    /// its direction \[rad\], from the fit's residuals (at least the sensor's
+    /// `noise`; a rear-end sample's at least that of a point uniform over a
+    /// gap of `spacing`).
+    fn sigmas(&self, noise: f64, spacing: f64, at: &Vector3<f64>) -> (f64, f64) {
+        match self {
+            EdgePlane::Riser(r) => (
+                r.offset_sigma(noise, at),
+                r.turn_sigma(noise, &Vector3::z()),
+            ),
+            EdgePlane::RearEnd(l) => {
+                let n = (l.inliers as f64).sqrt();
+                let sample = l.rms.max(spacing / 12f64.sqrt());
+                let arm = l.direction.dot(&(at.xy() - l.point));
+                let yaw = sample / (l.spread * n).max(1e-12);
+                (((sample / n).powi(2) + (arm * yaw).powi(2)).sqrt(), yaw)
+            }
+        }
+    }
+
     /// How unsure the fit is of the edge: the standard deviation of its
     /// position at its centre \[m\] plus that of its direction \[rad\] over
     /// a metre.
     fn doubt(&self, noise: f64, spacing: f64) -> f64 {
-        match self {
-            EdgePlane::Riser(r) => {
-                r.offset_sigma(noise, &r.point) + r.turn_sigma(noise, &Vector3::z())
-            }
-            EdgePlane::RearEnd(l) => {
-                let n = (l.inliers as f64).sqrt();
-                let sample = l.rms.max(spacing / 12f64.sqrt());
-                sample / n + sample / (l.spread * n).max(1e-12)
-            }
-        }
+        let centre = match self {
+            EdgePlane::Riser(r) => r.point,
+            EdgePlane::RearEnd(l) => Vector3::new(l.point.x, l.point.y, 0.0),
+        };
+        let (edge, yaw) = self.sigmas(noise, spacing, &centre);
+        edge + yaw
     }
 
     fn plane(&self) -> Plane {
@@ -538,23 +554,12 @@ impl TerrainEstimator {
         let terrain = terrain_of(&front.normal, &dir, &point, &(front.point - point))?;
         let height = front.offset_sigma(noise, &point);
         let tilt = Some(front.tilt_sigma(noise));
-        let (seen, edge_sigma, yaw, edge_points) = match edge {
-            EdgePlane::Riser(r) if point.z > tol => (
-                Seen::StepUp,
-                r.offset_sigma(noise, &point),
-                r.turn_sigma(noise, &Vector3::z()),
-                r.inliers,
-            ),
-            EdgePlane::RearEnd(l) if point.z < -tol => {
-                let n = (l.inliers as f64).sqrt();
-                let sample = l.rms.max(self.config.max_spacing / 12f64.sqrt());
-                let arm = l.direction.dot(&(point.xy() - l.point));
-                let yaw = sample / (l.spread * n).max(1e-12);
-                let edge = ((sample / n).powi(2) + (arm * yaw).powi(2)).sqrt();
-                (Seen::StepDown, edge, yaw, l.inliers)
-            }
+        let (seen, edge_points) = match edge {
+            EdgePlane::Riser(r) if point.z > tol => (Seen::StepUp, r.inliers),
+            EdgePlane::RearEnd(l) if point.z < -tol => (Seen::StepDown, l.inliers),
             _ => return None,
         };
+        let (edge_sigma, yaw) = edge.sigmas(noise, self.config.max_spacing, &point);
         Some(Estimate {
             terrain,
             seen,
