@@ -54,15 +54,28 @@ impl Setup {
             from_toml(&text, &file).map_err(|e| e.with_hint(hint(&text, Kind::Scenario)))?;
         let mut setup = Setup::new(&file, &text, root, raw.robot, raw.terrain, raw.controller)?;
         if let Some(sensor) = raw.sensor {
-            let at = |key: &str, reason: String| FileError::at_key(&file, &text, key, reason);
-            sensor.check().map_err(|(k, r)| at(&k, r))?;
             let start = raw.initial.ok_or_else(|| {
-                at("sensor", "a robot with a sensor needs [initial] head and heading: its told terrain lies ahead of them".into())
+                FileError::at_key(&file, &text, "sensor", "a robot with a sensor needs [initial] head and heading: its told terrain lies ahead of them".into())
             })?;
-            setup.sensor = Some(sensor);
-            setup.start = Some([start.head[0], start.head[1], start.heading]);
+            setup.add_sensor(&text, sensor, [start.head[0], start.head[1], start.heading])?;
         }
         Ok(setup)
+    }
+
+    /// Give the robot the range sensor `sensor` of its scenario (`text`, for
+    /// errors), its head starting at `start` `[x, y, theta]`, checked.
+    pub fn add_sensor(
+        &mut self,
+        text: &str,
+        sensor: crate::sensor::SensorConfig,
+        start: [f64; 3],
+    ) -> Result<(), FileError> {
+        sensor
+            .check()
+            .map_err(|(k, r)| FileError::at_key(&self.file, text, &k, r))?;
+        self.sensor = Some(sensor);
+        self.start = Some(start);
+        Ok(())
     }
 
     /// The terrain the controller is told at the start: with a sensor, a

@@ -58,7 +58,7 @@ fn estimate_along(
 }
 
 fn sensor_of(scenario: &str) -> SensorConfig {
-    self::scenario(scenario).sensor.unwrap()
+    self::scenario(scenario).setup.sensor.unwrap()
 }
 
 /// A head 2.9 cm up, heading +x (theta = pi), from `from` to `to` metres
@@ -222,7 +222,7 @@ fn the_line_protocol_estimates_the_terrain_from_scans_as_the_simulation_does() {
     // terrain is the in-process estimate in use, bit for bit, and it is the
     // measured step's, not the told one
     let sc = scenario("condition1_sensed");
-    let sensor = sc.sensor.clone().unwrap();
+    let sensor = sc.setup.sensor.clone().unwrap();
     let truth = FrontPlane::new(sc.setup.terrain.p_front, sc.setup.terrain.theta_front);
     let mut reader = RangeSensor::new(sensor.clone());
     let mut in_process = Estimating::new(&sensor, sc.setup.told());

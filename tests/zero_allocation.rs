@@ -100,7 +100,7 @@ fn the_terrain_estimator_allocates_nothing_after_construction() {
     use nalgebra::Vector3;
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let sc = Scenario::from_file(&root.join("scenarios/condition1_sensed.toml"), &root).unwrap();
-    let sensor = sc.sensor.clone().unwrap();
+    let sensor = sc.setup.sensor.clone().unwrap();
     let truth = FrontPlane::new(sc.setup.terrain.p_front, sc.setup.terrain.theta_front);
     // the scans of a head moving from 1 m to 2 cm before the edge, then
     // rising over it (the front plane in sight), read first

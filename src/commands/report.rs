@@ -51,7 +51,7 @@ pub fn run(
             rec.refused.len()
         );
     }
-    if sc.sensor.is_some() {
+    if sc.setup.sensor.is_some() {
         use snakecross::sim::{plot, sensing};
         let estimates = sensing::rows_of(&sc, &rec.rows);
         summary += &sensing::summary(&estimates);

@@ -144,6 +144,7 @@ impl RobotVisitor for Runner<'_> {
         let told = sc.terrain_estimate();
         let mut ctl = Controller::<_, N, NJ, MC>::new(robot, params, told)?;
         let mut sensing = sc
+            .setup
             .sensor
             .as_ref()
             .map(|s| super::sensing::Sensing::new(s, params.dt, told));

@@ -7,7 +7,7 @@
 
 use super::faults::Faults;
 use super::verdict::{Bars, BarsFile};
-use crate::sensor::{SensorConfig, told_terrain};
+use crate::sensor::SensorConfig;
 use crate::setup::{Kind, Setup, hint};
 use controller::{Params, Terrain};
 use kinematics::file::{FileError, from_toml, read_text};
@@ -96,9 +96,6 @@ pub struct Scenario {
     pub simulation: Simulation,
     /// Injected faults (none by default).
     pub faults: Faults,
-    /// The range sensor on the head: with it the controller is told only
-    /// that a step lies ahead, and the terrain is estimated from its scans.
-    pub sensor: Option<SensorConfig>,
     /// The bars a kinematic run of it is judged by, and a physics plant's record.
     pub bars: Bars,
     pub physics_bars: Bars,
@@ -121,16 +118,16 @@ impl Scenario {
             "output": self.output,
             "simulation": self.simulation,
             "faults": self.faults,
-            "sensor": self.sensor,
+            "sensor": self.setup.sensor,
         })
     }
 
     /// The terrain as the controller is told it: the true one plus the
     /// `[faults]` estimate error, if any; with a `[sensor]`, only that a
-    /// step lies ahead ([`told_terrain`]).
+    /// step lies ahead ([`Setup::told`]).
     pub fn terrain_estimate(&self) -> Terrain {
-        if let Some(sensor) = &self.sensor {
-            return told_terrain(self.initial.head, self.initial.heading, sensor.step_within);
+        if self.setup.sensor.is_some() {
+            return self.setup.told();
         }
         let (t, f) = (&self.setup.terrain, &self.faults);
         Terrain {
@@ -155,19 +152,11 @@ impl Scenario {
             ));
         }
         let mut setup = Setup::new(file, text, root, raw.robot, raw.terrain, raw.controller)?;
-        if let Some(sensor) = &raw.sensor {
-            sensor.check().map_err(|(k, r)| at(&k, r))?;
-            setup.sensor = Some(sensor.clone());
-            setup.start = Some([
-                raw.initial.head[0],
-                raw.initial.head[1],
-                raw.initial.heading,
-            ]);
+        if let Some(sensor) = raw.sensor {
+            let i = &raw.initial;
+            setup.add_sensor(text, sensor, [i.head[0], i.head[1], i.heading])?;
         }
-        let told = raw
-            .sensor
-            .as_ref()
-            .map(|s| told_terrain(raw.initial.head, raw.initial.heading, s.step_within));
+        let told = setup.sensor.is_some().then(|| setup.told());
         let initial = raw
             .initial
             .resolve(&setup, told)
@@ -194,7 +183,6 @@ impl Scenario {
             initial,
             simulation: raw.simulation,
             faults: raw.faults,
-            sensor: raw.sensor,
             bars: raw.bars.over(Bars::kinematic()),
             physics_bars: raw.physics_bars.over(Bars::physics()),
         })
