@@ -162,6 +162,59 @@ fn the_estimate_of_a_pitched_step_down_is_within_the_bars_and_its_reported_sigma
     assert!(e.tilt < 4.0 * s.tilt.unwrap(), "{e:?} {s:?}");
 }
 
+/// Every terrain given to the controller along `path`, and the last
+/// estimate, has its edge's direction within `deg`.
+fn edge_direction_holds_along(
+    sensor: &SensorConfig,
+    truth: &FrontPlane<f64>,
+    path: impl Iterator<Item = (Vector3<f64>, f64)>,
+    deg: f64,
+) {
+    let mut est = Estimating::new(
+        sensor,
+        Terrain {
+            p_front: [0.0; 3],
+            theta_front: [0.0; 3],
+        },
+    );
+    let mut reader = RangeSensor::new(sensor.clone());
+    let mut last = Vector3::zeros();
+    for (head, theta) in path {
+        let r1 = level_head(theta);
+        est.add_scan(&head, &r1, &reader.read(truth, &head, &r1));
+        if let Some(terrain) = est.update([head.x, head.y]) {
+            let err = error_of(&terrain, truth, &head);
+            assert!(err.yaw.to_degrees().abs() < deg, "given: {err:?}");
+        }
+        last = head;
+    }
+    let e = est.latest().expect("an estimate");
+    let err = error_of(&e.terrain, truth, &last);
+    assert!(
+        err.yaw.to_degrees().abs() < deg,
+        "last, {:?}: {err:?}",
+        e.seen
+    );
+}
+
+#[test]
+fn a_low_steps_top_seen_along_the_upright_fan_is_not_its_riser() {
+    // a 3.7 cm step is below the sensor: the upright fan's rays meet its top
+    // in a line along the fan, not across the edge (family run 19)
+    let sensor = sensor_of("condition1_sensed");
+    let truth = FrontPlane::new([1.0, 0.0, 0.037], [-0.02, -0.07, -0.06]);
+    edge_direction_holds_along(&sensor, &truth, approach(1.0, 0.05, 0.05), 3.0);
+}
+
+#[test]
+fn a_step_down_whose_lower_plane_rises_sideways_is_no_step_up() {
+    // rolled and pitched, the lower plane rises above the rear plane's
+    // height beyond the edge: its points there are no riser (as in family run 64)
+    let sensor = sensor_of("step_down_sensed");
+    let truth = FrontPlane::new([1.0, 0.0, -0.042], [0.11, -0.12, -0.31]);
+    edge_direction_holds_along(&sensor, &truth, approach(0.77, -0.1, 0.05), 3.0);
+}
+
 #[test]
 fn nothing_is_estimated_from_the_rear_plane_alone() {
     // a step 3 m ahead is beyond the sensor's range: no estimate, not a guess
@@ -263,4 +316,42 @@ fn the_line_protocol_estimates_the_terrain_from_scans_as_the_simulation_does() {
     assert_ne!(replied, sc.setup.told());
     let e = error_of(&replied, &truth, &Vector3::new(0.5, 0.146, 0.0));
     assert!(e.height.abs() < 0.003 && e.edge < 0.003, "{e:?}");
+}
+
+#[test]
+fn the_edge_point_given_stays_beside_the_head_on_a_rolled_edge() {
+    // family run 36: 11 cm up, rolled 0.10; the edge's height falls to zero
+    // 1.1 m to one side. The point of the edge the terrain is given at must
+    // stay where the head crosses, or the step is taken for a step down.
+    let sensor = sensor_of("condition1_sensed");
+    let truth = FrontPlane::new([1.0, 0.0, 0.11], [0.10, 0.0, 0.02]);
+    let mut est = Estimating::new(
+        &sensor,
+        Terrain {
+            p_front: [0.0; 3],
+            theta_front: [0.0; 3],
+        },
+    );
+    let mut reader = RangeSensor::new(sensor.clone());
+    let mut given = 0;
+    for (head, theta) in approach(1.0, 0.05, 0.1) {
+        let r1 = level_head(theta);
+        est.add_scan(&head, &r1, &reader.read(&truth, &head, &r1));
+        if let Some(t) = est.update([head.x, head.y]) {
+            given += 1;
+            let along = (t.p_front[1] - head.y).abs();
+            assert!(
+                along < 0.3,
+                "p_front {:?} from the head {head:?}",
+                t.p_front
+            );
+            // a point of the true front plane 11 cm up, not one near z = 0
+            let [x, y, z] = t.p_front;
+            assert!(
+                (z - truth.height_above(x, y)).abs() < 0.01 && z > 0.08,
+                "{z}"
+            );
+        }
+    }
+    assert!(given > 10, "{given} given");
 }

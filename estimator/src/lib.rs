@@ -276,12 +276,35 @@ pub struct TerrainEstimator {
     /// Scratch of the fits, sized once.
     fit_points: Vec<Weighted>,
     flat: Vec<Vector2<f64>>,
+    /// Where each of `flat`'s points was seen from, in its plane.
+    flat_from: Vec<Vector2<f64>>,
     top_points: Vec<Weighted>,
     rng: SplitMix64,
 }
 
 /// The cosine of the largest tilt of a front plane (the controller's 45°).
 const COS_MAX_TILT: f64 = std::f64::consts::FRAC_1_SQRT_2;
+
+/// The fewest points a riser's line is found with, and samples the end
+/// of the rear plane is.
+const RISER_INLIERS: usize = 15;
+const REAR_END_INLIERS: usize = 10;
+
+/// The sine of the smallest angle between a riser's line and the sight
+/// line to one of its points from where the sensor read it (20°). An
+/// upright fan's points on a surface seen along it (the top of a step
+/// lower than the sensor, a lower plane rising beyond a step down's edge)
+/// lie in the fan's vertical plane, in a line through the sensor: such a
+/// line is no riser.
+const SIN_MIN_SIGHT: f64 = 0.342;
+
+/// Whether a point at `p`, read from `from` (both in the line's plane), is
+/// seen across `line` rather than along it.
+fn seen_across(line: &line::Line, p: &Vector2<f64>, from: &Vector2<f64>) -> bool {
+    let sight = p - from;
+    let across = line.direction.x * sight.y - line.direction.y * sight.x;
+    across.abs() >= SIN_MIN_SIGHT * sight.norm()
+}
 
 impl TerrainEstimator {
     /// An estimator for scans of `fans` fans of at most `rays_per_fan` rays.
@@ -304,6 +327,7 @@ impl TerrainEstimator {
             sensor_at: Vector3::zeros(),
             fit_points: Vec::with_capacity(3 * config.capacity + contacts),
             flat: Vec::with_capacity(2 * config.capacity),
+            flat_from: Vec::with_capacity(2 * config.capacity),
             top_points: Vec::with_capacity(config.capacity / 4),
             rng: SplitMix64::new(config.seed),
         }
@@ -381,7 +405,7 @@ impl TerrainEstimator {
         for (i, ray) in rays.iter().take(self.rays_per_fan).enumerate() {
             let reading = self.read(ray);
             if let Reading::Above(p) | Reading::Below(p) = reading {
-                self.keep(base + i, p);
+                self.keep(base + i, p, ray.origin.into());
             }
             // the end of the rear plane, from one scan to the next
             if let (Some(Reading::Rear(a)), Reading::Below(_)) = (self.last.get(base + i), reading)
@@ -425,7 +449,7 @@ impl TerrainEstimator {
     /// front plane beyond its edge, on its riser below its front plane (not
     /// a candidate of the front plane: near the corner a band of the riser
     /// and the front plane's near part make a plane of their own), or the rest.
-    fn keep(&mut self, ray: usize, p: Vector3<f64>) {
+    fn keep(&mut self, ray: usize, p: Vector3<f64>, from: Vector3<f64>) {
         let Some(last) = self.kept.get_mut(ray) else {
             return;
         };
@@ -433,7 +457,7 @@ impl TerrainEstimator {
             return;
         }
         *last = p;
-        let q = Weighted { p, w: 1.0 };
+        let q = Weighted { p, w: 1.0, from };
         let tol = self.config.tolerance;
         let Some(k) = self.sorter else {
             self.points.push(q);
@@ -456,10 +480,8 @@ impl TerrainEstimator {
     pub fn add_contact(&mut self, contact: [f64; 3]) {
         let p = Vector3::from(contact);
         if p.iter().all(|x| x.is_finite()) {
-            self.contacts.push(Weighted {
-                p,
-                w: self.config.contact_weight,
-            });
+            self.contacts
+                .push(Weighted::at(p, self.config.contact_weight));
         }
     }
 
@@ -512,9 +534,10 @@ impl TerrainEstimator {
             &self.flat,
             self.config.max_spacing / 2.0 + tol,
             self.config.iterations,
-            10,
+            REAR_END_INLIERS,
             0.02,
             &mut self.rng,
+            |_, _| true,
         );
         // the front plane above the rear one at the edge: a step up's riser
         let above = |f: &Plane, e: &EdgePlane| {
@@ -532,13 +555,15 @@ impl TerrainEstimator {
         };
         // the edge does not move: a fit replaces the one kept only where it
         // is surer of it (once the edge is behind the head, what is left of
-        // its points and the stray ones beside it fit worse)
+        // its points and the stray ones beside it fit worse), or where the
+        // points no longer bear the kept one out (a front plane found since
+        // has taken the points it stood on)
         let spacing = self.config.max_spacing;
         if let Some(new) = seen
             && !self.edge_frozen
-            && self
-                .edge_plane
-                .is_none_or(|old| new.doubt(noise, spacing) <= old.doubt(noise, spacing))
+            && self.edge_plane.is_none_or(|old| {
+                !self.bears_out(&old) || new.doubt(noise, spacing) <= old.doubt(noise, spacing)
+            })
         {
             self.edge_plane = Some(new);
         }
@@ -574,6 +599,25 @@ impl TerrainEstimator {
         })
     }
 
+    /// Whether the present candidates bear out the edge's plane `e`: a
+    /// riser, as many of the riser's candidates (`self.fit_points`) as a
+    /// riser is found with; the end of the rear plane, as many of its
+    /// samples (`self.flat`).
+    fn bears_out(&self, e: &EdgePlane) -> bool {
+        let tol = self.config.tolerance;
+        match e {
+            EdgePlane::Riser(r) => {
+                let near = self.fit_points.iter();
+                near.filter(|q| r.distance(&q.p).abs() <= tol).count() >= RISER_INLIERS
+            }
+            EdgePlane::RearEnd(l) => {
+                let near = self.flat.iter();
+                let within = self.config.max_spacing / 2.0 + tol;
+                near.filter(|q| l.distance(q).abs() <= within).count() >= REAR_END_INLIERS
+            }
+        }
+    }
+
     /// The riser through `self.fit_points`, containing the direction `up`:
     /// a RANSAC line through the points seen along `up`. A riser's points
     /// span a band a few centimetres high and the sensor's noise across it
@@ -585,17 +629,22 @@ impl TerrainEstimator {
             .unwrap_or_else(|| up.cross(&Vector3::y()).normalize());
         let b = up.cross(&a);
         self.flat.clear();
+        self.flat_from.clear();
         for q in &self.fit_points {
             self.flat.push(Vector2::new(a.dot(&q.p), b.dot(&q.p)));
+            self.flat_from
+                .push(Vector2::new(a.dot(&q.from), b.dot(&q.from)));
         }
         let tol = self.config.tolerance;
+        let (flat, from) = (&self.flat, &self.flat_from);
         let l = line::ransac(
-            &self.flat,
+            flat,
             tol,
             self.config.iterations,
-            15,
+            RISER_INLIERS,
             0.01,
             &mut self.rng,
+            |l, i| seen_across(l, &flat[i], &from[i]),
         )?;
         let along = a * l.direction.x + b * l.direction.y;
         let normal = along.cross(&up).normalize();
@@ -673,6 +722,7 @@ impl TerrainEstimator {
                 self.top_points.push(Weighted {
                     p: (over + top.point) / 2.0,
                     w: self.config.range_noise.powi(2) / var,
+                    from: top.origin,
                 });
             }
         }
@@ -703,7 +753,9 @@ impl TerrainEstimator {
         dir -= riser.normal * riser.normal.dot(&dir);
         let dir = dir.try_normalize(1e-9)?;
         let on_line = centroid - riser.normal * riser.distance(&centroid);
-        let point = on_line + dir * dir.dot(&(near3 - on_line));
+        // the point under `near3` seen from above (see `edge_line`)
+        let level = Vector3::new(dir.x, dir.y, 0.0);
+        let point = on_line + dir * (level.dot(&(near3 - on_line)) / level.dot(&dir).max(1e-9));
         // the front plane through the edge, its x_f axis horizontal, away from the sensor
         let mut x_f = dir.cross(&Vector3::z()).try_normalize(1e-9)?;
         if x_f.dot(&(point - self.sensor_at)) < 0.0 {
@@ -757,7 +809,7 @@ fn upward(mut p: Plane) -> Plane {
     p
 }
 
-/// The line where `front` meets `edge_plane`: its point nearest `near`
+/// The line where `front` meets `edge_plane`: its point under `near` (seen from above)
 /// and its direction (`None` where the planes are nearly parallel).
 fn edge_line(
     front: &Plane,
@@ -765,15 +817,18 @@ fn edge_line(
     near: &Vector3<f64>,
 ) -> Option<(Vector3<f64>, Vector3<f64>)> {
     let dir = front.normal.cross(&edge_plane.normal).try_normalize(1e-6)?;
+    // nearest seen from above: `near` has no height, and the nearest point
+    // in space would slide along a rolled edge toward where it meets z = 0
+    let level = Vector3::new(dir.x, dir.y, 0.0);
     let a = Matrix3::from_rows(&[
         front.normal.transpose(),
         edge_plane.normal.transpose(),
-        dir.transpose(),
+        level.transpose(),
     ]);
     let b = Vector3::new(
         front.normal.dot(&front.point),
         edge_plane.normal.dot(&edge_plane.point),
-        dir.dot(near),
+        level.dot(near),
     );
     Some((a.lu().solve(&b)?, dir))
 }

@@ -58,7 +58,8 @@ fn fit(points: impl Iterator<Item = Vector2<f64>> + Clone) -> Option<Line> {
 
 /// The line most of `points` lie within `tolerance` of, refined by least
 /// squares; `None` with fewer than `min_inliers` inliers or spread less
-/// than `min_spread` along it.
+/// than `min_spread` along it. Point `i` is an inlier of a line only where
+/// `may_lie_on(line, i)`.
 pub fn ransac(
     points: &[Vector2<f64>],
     tolerance: f64,
@@ -66,6 +67,7 @@ pub fn ransac(
     min_inliers: usize,
     min_spread: f64,
     rng: &mut SplitMix64,
+    may_lie_on: impl Fn(&Line, usize) -> bool,
 ) -> Option<Line> {
     if points.len() < min_inliers.max(2) {
         return None;
@@ -89,7 +91,8 @@ pub fn ransac(
         };
         let count = points
             .iter()
-            .filter(|p| line.distance(p).abs() <= tolerance)
+            .enumerate()
+            .filter(|&(i, p)| line.distance(p).abs() <= tolerance && may_lie_on(&line, i))
             .count();
         if best.is_none_or(|(n, _)| count > n) {
             best = Some((count, line));
@@ -99,8 +102,9 @@ pub fn ransac(
     for _ in 0..2 {
         let inliers = points
             .iter()
-            .filter(|p| line.distance(p).abs() <= tolerance)
-            .copied();
+            .enumerate()
+            .filter(|&(i, p)| line.distance(p).abs() <= tolerance && may_lie_on(&line, i))
+            .map(|(_, p)| *p);
         line = fit(inliers)?;
     }
     (line.inliers >= min_inliers && line.spread >= min_spread).then_some(line)
@@ -126,7 +130,7 @@ mod tests {
                 rng.below(400) as f64 * 1e-3,
             ));
         }
-        let line = ransac(&pts, 0.002, 100, 40, 0.05, &mut rng).unwrap();
+        let line = ransac(&pts, 0.002, 100, 40, 0.05, &mut rng, |_, _| true).unwrap();
         let along = Vector2::new(1.0, -0.2).normalize();
         assert!(line.direction.dot(&along).abs() > 1.0 - 1e-12);
         assert!(line.distance(&Vector2::new(0.0, 0.3)).abs() < 1e-12);
@@ -138,6 +142,17 @@ mod tests {
         let pts: Vec<_> = (0..50)
             .map(|i| Vector2::new(1e-4 * i as f64, 0.0))
             .collect();
-        assert!(ransac(&pts, 0.002, 50, 10, 0.02, &mut SplitMix64::new(2)).is_none());
+        assert!(
+            ransac(
+                &pts,
+                0.002,
+                50,
+                10,
+                0.02,
+                &mut SplitMix64::new(2),
+                |_, _| true
+            )
+            .is_none()
+        );
     }
 }

@@ -7,11 +7,20 @@ use crate::rng::SplitMix64;
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 
 /// A point of a fit with its weight (the inverse of its variance, relative
-/// to a scan point's).
+/// to a scan point's) and where it was seen from: the sensor's origin for
+/// a scan point, the point itself for a contact.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Weighted {
     pub p: Vector3<f64>,
     pub w: f64,
+    pub from: Vector3<f64>,
+}
+
+impl Weighted {
+    /// A point of weight `w` that was not seen from anywhere (a contact).
+    pub fn at(p: Vector3<f64>, w: f64) -> Self {
+        Weighted { p, w, from: p }
+    }
 }
 
 /// A plane `normal . (x - point) = 0` with the statistics of its fit.
@@ -203,10 +212,7 @@ mod tests {
         for i in 0..20 {
             for j in 0..15 {
                 let (x, y) = (0.02 * i as f64, -0.15 + 0.02 * j as f64);
-                v.push(Weighted {
-                    p: Vector3::new(x, y, f(x, y)),
-                    w: 1.0,
-                });
+                v.push(Weighted::at(Vector3::new(x, y, f(x, y)), 1.0));
             }
         }
         v
@@ -231,7 +237,7 @@ mod tests {
         let mut rng = SplitMix64::new(7);
         for _ in 0..60 {
             let p = Vector3::new(0.4, 0.0, 0.0).map(|_| rng.below(1000) as f64 * 1e-3);
-            pts.push(Weighted { p, w: 1.0 });
+            pts.push(Weighted::at(p, 1.0));
         }
         let search = Search {
             tolerance: 0.003,
@@ -249,10 +255,7 @@ mod tests {
     #[test]
     fn points_along_one_line_are_no_plane() {
         let pts: Vec<_> = (0..100)
-            .map(|i| Weighted {
-                p: Vector3::new(0.01 * i as f64, 0.0, 0.05),
-                w: 1.0,
-            })
+            .map(|i| Weighted::at(Vector3::new(0.01 * i as f64, 0.0, 0.05), 1.0))
             .collect();
         let search = Search {
             tolerance: 0.003,
