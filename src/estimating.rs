@@ -7,7 +7,7 @@
 
 use crate::sensor::{self, SensorConfig};
 use controller::{Phase, Status, Terrain};
-use estimator::{Config, Estimate, Ray, TerrainEstimator};
+use estimator::{Config, Estimate, Ray, Seen, TerrainEstimator};
 use kinematics::Geometry;
 use kinematics::frames::FrontPlane;
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
@@ -32,6 +32,8 @@ pub struct Estimating {
     told: Terrain,
     in_use: Option<Terrain>,
     latest: Option<Estimate>,
+    /// Scans are no longer read (see [`Estimating::add_contacts`]).
+    scans_closed: bool,
     /// One fan's rays, sized once.
     scan: Vec<Ray>,
 }
@@ -51,6 +53,7 @@ impl Estimating {
             told,
             in_use: None,
             latest: None,
+            scans_closed: false,
             scan: Vec::with_capacity(config.max_rays()),
         }
     }
@@ -70,13 +73,17 @@ impl Estimating {
     }
 
     /// One scan of every fan (`ranges[fan][ray]`, NaN for a dropout) read
-    /// with the head at `head` with head-link frame `r1` (world frame).
+    /// with the head at `head` with head-link frame `r1` (world frame);
+    /// none once the scans are closed.
     pub fn add_scan<F: AsRef<[f64]>>(
         &mut self,
         head: &Vector3<f64>,
         r1: &Matrix3<f64>,
         ranges: &[F],
     ) {
+        if self.scans_closed {
+            return;
+        }
         let origin = sensor::origin(&self.config, head, r1);
         for (f, (fan, ranges)) in self.config.fan.iter().zip(ranges).enumerate() {
             self.scan.clear();
@@ -94,7 +101,15 @@ impl Estimating {
     /// The contacts of the wheels `status` rests on the front plane, for the
     /// body at head `head` with head-link frame `r1` and joints `psi`; past
     /// the approach, the edge is kept as measured
-    /// ([`estimator::TerrainEstimator::freeze_edge`]).
+    /// ([`estimator::TerrainEstimator::freeze_edge`]), and once the front
+    /// plane has been seen the scans are closed: the head adaptive motion
+    /// brings the sensor down close over the front plane (a step down's),
+    /// where its readings come from a patch just ahead, fill the estimator's
+    /// rings and tilt the plane (family run 18: 0.2 mm off at the motion's
+    /// start, 1.6 mm at its end, link 2 then 1.2 mm into the lower plane).
+    /// The wheels' contacts refine it from then on. Before a step up higher
+    /// than the sensor the front plane is first seen in that motion, as the
+    /// head rises, so the scans stay open until then.
     pub fn add_contacts(
         &mut self,
         g: &Geometry,
@@ -106,6 +121,8 @@ impl Estimating {
         if status.phase != Phase::Approach {
             // the head is over the edge: the edge as measured on the way to it
             self.estimator.freeze_edge();
+            let front_seen = |e: &Estimate| matches!(e.seen, Seen::StepUp | Seen::StepDown);
+            self.scans_closed |= self.latest.as_ref().is_some_and(front_seen);
         }
         let on_front = |k: usize| match status.phase {
             Phase::OnFront => true,

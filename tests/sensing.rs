@@ -355,3 +355,39 @@ fn the_edge_point_given_stays_beside_the_head_on_a_rolled_edge() {
     }
     assert!(given > 10, "{given} given");
 }
+
+#[test]
+fn a_lower_plane_rising_through_the_rear_planes_height_keeps_its_tilt() {
+    // family run 13: 7 cm down, the lower plane pitched to rise 12 cm per
+    // metre away from the edge, so 58 cm beyond it at the rear plane's
+    // height. The head creeps 1 mm per scan over the edge and 36 cm past it,
+    // as the approach carries it, reading the band where that plane passes
+    // z = 0 again and again: the band is the front plane's, not cut out of it.
+    let sensor = sensor_of("step_down_sensed");
+    let truth = FrontPlane::new([1.0, 0.0, -0.070], [0.0, -0.12, -0.26]);
+    let mut est = Estimating::new(
+        &sensor,
+        Terrain {
+            p_front: [0.0; 3],
+            theta_front: [0.0; 3],
+        },
+    );
+    let mut reader = RangeSensor::new(sensor.clone());
+    let steps = 1100;
+    let mut last = Vector3::zeros();
+    for i in 0..=steps {
+        let x = 0.26 + 1.1 * i as f64 / steps as f64;
+        let head = Vector3::new(x, 0.0, 0.029);
+        let r1 = level_head(std::f64::consts::PI);
+        est.add_scan(&head, &r1, &reader.read(&truth, &head, &r1));
+        est.update([head.x, head.y]);
+        last = head;
+    }
+    let e = est.latest().expect("an estimate");
+    assert_eq!(e.seen, Seen::StepDown);
+    let err = error_of(&e.terrain, &truth, &last);
+    assert!(
+        err.height.abs() < 0.001 && err.tilt.to_degrees() < 0.1,
+        "{err:?}"
+    );
+}

@@ -40,6 +40,24 @@ fn the_ci_family_passes_every_bar() {
     std::fs::remove_dir_all(&out).ok();
 }
 
+/// The listed runs of `families/ci_sensed.toml`, crossed with the range
+/// sensor and no terrain given, pass every bar: runs of the sensed family
+/// the estimator once failed (a rising lower plane, the lower plane scanned
+/// from close over it, a low step's top taken for its riser).
+#[test]
+fn the_sensed_ci_family_passes_every_bar() {
+    let out = std::env::temp_dir().join(format!("snakecross-sweep-cis-{}", std::process::id()));
+    let o = sweep("families/ci_sensed.toml", &out);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(stdout.contains("3 of 3 pass every bar"), "{stdout}");
+    std::fs::remove_dir_all(&out).ok();
+}
+
 /// A family whose one run tips the robot and puts its tail link into the
 /// step (a 3.65 cm step rolled -0.136 rad, its edge yawed by -0.31 rad, the
 /// robot 0.73 m before it and heading 0.50 rad off its normal: run 97 of

@@ -285,6 +285,10 @@ pub struct TerrainEstimator {
 /// The cosine of the largest tilt of a front plane (the controller's 45°).
 const COS_MAX_TILT: f64 = std::f64::consts::FRAC_1_SQRT_2;
 
+/// How far beyond the edge a reading near the rear plane's height is
+/// taken for the front plane's where it lies on it \[m\].
+const CLEAR_OF_EDGE: f64 = 0.05;
+
 /// The fewest points a riser's line is found with, and samples the end
 /// of the rear plane is.
 const RISER_INLIERS: usize = 15;
@@ -371,13 +375,28 @@ impl TerrainEstimator {
         let p = Vector3::from(ray.origin) + Vector3::from(ray.direction) * r;
         if !p.iter().all(|x| x.is_finite()) {
             Reading::Unknown
-        } else if p.z.abs() <= self.config.tolerance {
+        } else if p.z.abs() <= self.config.tolerance && !self.on_front_beyond(&p) {
             Reading::Rear(p)
         } else if p.z > 0.0 {
             Reading::Above(p)
         } else {
             Reading::Below(p)
         }
+    }
+
+    /// Whether `p` lies on the last estimate's front plane, clear beyond its
+    /// edge (by [`CLEAR_OF_EDGE`]). A front plane that rises through the
+    /// rear plane's height away from the edge (a step down's lower plane
+    /// pitched up) has a band within the tolerance of `z = 0`; read as the
+    /// rear plane, that band would be cut out of the front plane's points
+    /// by their noisy heights, those just below it kept on its near side and
+    /// those just above it on its far side, which tilts the plane (family
+    /// run 13: 2.5 mm off at the edge once the head was over the band).
+    fn on_front_beyond(&self, p: &Vector3<f64>) -> bool {
+        let tol = self.config.tolerance;
+        self.sorter.is_some_and(|k| {
+            k.front.distance(p).abs() <= tol && k.ahead.dot(&(p - k.edge_point)) > CLEAR_OF_EDGE
+        })
     }
 
     /// A sample of the rear plane's end between its point `rear` and the
