@@ -32,6 +32,8 @@ pub struct Estimating {
     told: Terrain,
     in_use: Option<Terrain>,
     latest: Option<Estimate>,
+    /// What the estimate in use rests on.
+    in_use_seen: Option<Seen>,
     /// Scans are no longer read (see [`Estimating::add_contacts`]).
     scans_closed: bool,
     /// One fan's rays, sized once.
@@ -53,6 +55,7 @@ impl Estimating {
             told,
             in_use: None,
             latest: None,
+            in_use_seen: None,
             scans_closed: false,
             scan: Vec::with_capacity(config.max_rays()),
         }
@@ -101,15 +104,16 @@ impl Estimating {
     /// The contacts of the wheels `status` rests on the front plane, for the
     /// body at head `head` with head-link frame `r1` and joints `psi`; past
     /// the approach, the edge is kept as measured
-    /// ([`estimator::TerrainEstimator::freeze_edge`]), and once the front
-    /// plane has been seen the scans are closed: the head adaptive motion
+    /// ([`estimator::TerrainEstimator::freeze_edge`]), and once a step
+    /// down's estimate has been given the scans are closed: the head adaptive motion
     /// brings the sensor down close over the front plane (a step down's),
     /// where its readings come from a patch just ahead, fill the estimator's
     /// rings and tilt the plane (family run 18: 0.2 mm off at the motion's
     /// start, 1.6 mm at its end, link 2 then 1.2 mm into the lower plane).
-    /// The wheels' contacts refine it from then on. Before a step up higher
-    /// than the sensor the front plane is first seen in that motion, as the
-    /// head rises, so the scans stay open until then.
+    /// The wheels' contacts refine it from then on. Over a step up the head
+    /// rises above the front plane and looks along it: the scans stay open
+    /// (the front plane of a step higher than the sensor is first seen
+    /// then, and the family's steps up fail more often without them).
     pub fn add_contacts(
         &mut self,
         g: &Geometry,
@@ -121,8 +125,7 @@ impl Estimating {
         if status.phase != Phase::Approach {
             // the head is over the edge: the edge as measured on the way to it
             self.estimator.freeze_edge();
-            let front_seen = |e: &Estimate| matches!(e.seen, Seen::StepUp | Seen::StepDown);
-            self.scans_closed |= self.latest.as_ref().is_some_and(front_seen);
+            self.scans_closed |= self.in_use_seen == Some(Seen::StepDown);
         }
         let on_front = |k: usize| match status.phase {
             Phase::OnFront => true,
@@ -155,6 +158,7 @@ impl Estimating {
         };
         next.check().ok()?;
         self.in_use = Some(next);
+        self.in_use_seen = Some(e.seen);
         Some(next)
     }
 }
