@@ -104,16 +104,14 @@ impl Estimating {
     /// The contacts of the wheels `status` rests on the front plane, for the
     /// body at head `head` with head-link frame `r1` and joints `psi`; past
     /// the approach, the edge is kept as measured
-    /// ([`estimator::TerrainEstimator::freeze_edge`]), and once a step
-    /// down's estimate has been given the scans are closed: the head adaptive motion
-    /// brings the sensor down close over the front plane (a step down's),
-    /// where its readings come from a patch just ahead, fill the estimator's
-    /// rings and tilt the plane (family run 18: 0.2 mm off at the motion's
-    /// start, 1.6 mm at its end, link 2 then 1.2 mm into the lower plane).
-    /// The wheels' contacts refine it from then on. Over a step up the head
-    /// rises above the front plane and looks along it: the scans stay open
-    /// (the front plane of a step higher than the sensor is first seen
-    /// then, and the family's steps up fail more often without them).
+    /// ([`estimator::TerrainEstimator::freeze_edge`]); once a step down's
+    /// estimate has been given the scans are closed. The head adaptive
+    /// motion brings the sensor down close over the lower plane, where its
+    /// readings come from a patch just ahead, fill the estimator's rings and
+    /// tilt the plane; the wheels' contacts refine it from then on. Over a
+    /// step up the head rises above the front plane and looks along it, so
+    /// the scans stay open: the front plane of a step higher than the sensor
+    /// is first seen then (docs/sensing.md has what each rule was measured on).
     pub fn add_contacts(
         &mut self,
         g: &Geometry,

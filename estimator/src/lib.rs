@@ -390,8 +390,7 @@ impl TerrainEstimator {
     /// pitched up) has a band within the tolerance of `z = 0`; read as the
     /// rear plane, that band would be cut out of the front plane's points
     /// by their noisy heights, those just below it kept on its near side and
-    /// those just above it on its far side, which tilts the plane (family
-    /// run 13: 2.5 mm off at the edge once the head was over the band).
+    /// those just above it on its far side, which tilts the plane (docs/sensing.md).
     fn on_front_beyond(&self, p: &Vector3<f64>) -> bool {
         let tol = self.config.tolerance;
         self.sorter.is_some_and(|k| {
