@@ -32,6 +32,20 @@ fn level_head(theta: f64) -> Matrix3<f64> {
     rot_z(theta)
 }
 
+/// A fresh estimator for `sensor`, told a level terrain at the origin (a
+/// placeholder: these tests read only the estimates), and
+/// the sensor's reader.
+fn told_nothing(sensor: &SensorConfig) -> (Estimating, RangeSensor) {
+    let told = Terrain {
+        p_front: [0.0; 3],
+        theta_front: [0.0; 3],
+    };
+    (
+        Estimating::new(sensor, told),
+        RangeSensor::new(sensor.clone()),
+    )
+}
+
 /// Scans of `sensor` from level heads moving toward the edge along `path`,
 /// read by a fresh estimator; its estimate seen from the last head.
 fn estimate_along(
@@ -39,14 +53,7 @@ fn estimate_along(
     truth: &FrontPlane<f64>,
     path: impl Iterator<Item = (Vector3<f64>, f64)>,
 ) -> (Option<estimator::Estimate>, Vector3<f64>) {
-    let mut est = Estimating::new(
-        sensor,
-        Terrain {
-            p_front: [0.0; 3],
-            theta_front: [0.0; 3],
-        },
-    );
-    let mut reader = RangeSensor::new(sensor.clone());
+    let (mut est, mut reader) = told_nothing(sensor);
     let mut last = Vector3::zeros();
     for (head, theta) in path {
         let r1 = level_head(theta);
@@ -170,14 +177,7 @@ fn edge_direction_holds_along(
     path: impl Iterator<Item = (Vector3<f64>, f64)>,
     deg: f64,
 ) {
-    let mut est = Estimating::new(
-        sensor,
-        Terrain {
-            p_front: [0.0; 3],
-            theta_front: [0.0; 3],
-        },
-    );
-    let mut reader = RangeSensor::new(sensor.clone());
+    let (mut est, mut reader) = told_nothing(sensor);
     let mut last = Vector3::zeros();
     for (head, theta) in path {
         let r1 = level_head(theta);
@@ -325,14 +325,7 @@ fn the_edge_point_given_stays_beside_the_head_on_a_rolled_edge() {
     // stay where the head crosses, or the step is taken for a step down.
     let sensor = sensor_of("condition1_sensed");
     let truth = FrontPlane::new([1.0, 0.0, 0.11], [0.10, 0.0, 0.02]);
-    let mut est = Estimating::new(
-        &sensor,
-        Terrain {
-            p_front: [0.0; 3],
-            theta_front: [0.0; 3],
-        },
-    );
-    let mut reader = RangeSensor::new(sensor.clone());
+    let (mut est, mut reader) = told_nothing(&sensor);
     let mut given = 0;
     for (head, theta) in approach(1.0, 0.05, 0.1) {
         let r1 = level_head(theta);
@@ -365,14 +358,7 @@ fn a_lower_plane_rising_through_the_rear_planes_height_keeps_its_tilt() {
     // z = 0 again and again: the band is the front plane's, not cut out of it.
     let sensor = sensor_of("step_down_sensed");
     let truth = FrontPlane::new([1.0, 0.0, -0.070], [0.0, -0.12, -0.26]);
-    let mut est = Estimating::new(
-        &sensor,
-        Terrain {
-            p_front: [0.0; 3],
-            theta_front: [0.0; 3],
-        },
-    );
-    let mut reader = RangeSensor::new(sensor.clone());
+    let (mut est, mut reader) = told_nothing(&sensor);
     let steps = 1100;
     let mut last = Vector3::zeros();
     for i in 0..=steps {
