@@ -14,14 +14,17 @@
 //!
 //! The world frame is the rear plane's (its `z = 0`), as the head pose is
 //! measured in it. Each scan point is the rear plane's (within `tolerance`
-//! of `z = 0`) or a candidate of the rest. From the candidates:
+//! of `z = 0`, unless it lies on the last estimate's front plane clear
+//! beyond its edge) or a candidate of the rest. From the candidates:
 //!
 //! - the **front plane**: RANSAC over the candidates and the contacts,
 //!   among planes tilted at most 45° (the controller's limit), then
 //!   weighted total least squares over its inliers;
 //! - the **riser** of a step up: the candidates above the rear plane and
 //!   below the front one, seen along the front plane's normal (the vertical
-//!   while it is unseen), and a RANSAC line through them: the riser is taken
+//!   while it is unseen), and a RANSAC line through those seen across it,
+//!   not along it (points in one upright fan's plane lie in a line through
+//!   the sensor whatever surface they are on): the riser is taken
 //!   perpendicular to the front plane, its lean not fitted (its points fix
 //!   its line only); the edge is where it meets the front plane;
 //! - the **end of the rear plane** of a step down: the rear plane's last
@@ -31,7 +34,8 @@
 //!   samples (RANSAC, then least squares); the edge is where the vertical
 //!   plane through it meets the front plane;
 //! - the edge does not move: a new fit replaces the one kept only where it
-//!   is surer of it, and none does after [`TerrainEstimator::freeze_edge`];
+//!   is surer of it or the points no longer bear the kept one out, and none
+//!   does after [`TerrainEstimator::freeze_edge`];
 //! - before the head rises above a step up, the front plane is out of
 //!   sight: the riser's top (the last riser point of a scan before a ray
 //!   that passes over it) gives the edge line, and the front plane is taken
@@ -512,8 +516,9 @@ impl TerrainEstimator {
         }
     }
 
-    /// The present estimate, its `p_front` the point of the edge nearest
-    /// the horizontal point `near` (where the last estimate had it, say);
+    /// The present estimate, its `p_front` the point of the edge under the
+    /// horizontal point `near`, seen from above (where the last estimate
+    /// had it, say);
     /// `None` until the scans show a front plane with its edge or a riser
     /// with its top.
     pub fn estimate(&mut self, near: [f64; 2]) -> Option<Estimate> {
