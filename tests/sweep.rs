@@ -17,18 +17,24 @@ fn sweep(family: &str, out: &std::path::Path) -> std::process::Output {
         .unwrap()
 }
 
-/// The nine listed runs of `families/ci.toml` pass every bar; the table has
-/// one row per run and the picture is written.
-#[test]
-fn the_ci_family_passes_every_bar() {
-    let out = std::env::temp_dir().join(format!("snakecross-sweep-ci-{}", std::process::id()));
-    let o = sweep("families/ci.toml", &out);
-    let stdout = String::from_utf8_lossy(&o.stdout);
+/// `sweep` on `family` exits zero; its standard output.
+fn sweep_succeeds(family: &str, out: &std::path::Path) -> String {
+    let o = sweep(family, out);
+    let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
     assert!(
         o.status.success(),
         "{stdout}{}",
         String::from_utf8_lossy(&o.stderr)
     );
+    stdout
+}
+
+/// The nine listed runs of `families/ci.toml` pass every bar; the table has
+/// one row per run and the picture is written.
+#[test]
+fn the_ci_family_passes_every_bar() {
+    let out = std::env::temp_dir().join(format!("snakecross-sweep-ci-{}", std::process::id()));
+    let stdout = sweep_succeeds("families/ci.toml", &out);
     assert!(stdout.contains("9 of 9 pass every bar"), "{stdout}");
     let table = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
     assert_eq!(table.lines().count(), 1 + 9);
@@ -47,13 +53,7 @@ fn the_ci_family_passes_every_bar() {
 #[test]
 fn the_sensed_ci_family_passes_every_bar() {
     let out = std::env::temp_dir().join(format!("snakecross-sweep-cis-{}", std::process::id()));
-    let o = sweep("families/ci_sensed.toml", &out);
-    let stdout = String::from_utf8_lossy(&o.stdout);
-    assert!(
-        o.status.success(),
-        "{stdout}{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    let stdout = sweep_succeeds("families/ci_sensed.toml", &out);
     assert!(stdout.contains("3 of 3 pass every bar"), "{stdout}");
     std::fs::remove_dir_all(&out).ok();
 }
