@@ -146,6 +146,27 @@ fn the_estimate_of_a_rolled_step_up_from_its_riser_and_top_is_within_the_bars() 
 }
 
 #[test]
+fn a_head_waiting_at_a_rolled_steps_riser_keeps_the_roll_its_approach_saw() {
+    // the approach of the test above, then the head held 5 cm before the
+    // edge, swinging 1 cm, for 3000 scans (more tops than the estimator
+    // keeps): the waiting head reads its tops from the centimetre of edge
+    // in front of it, and the roll must still come from the whole stretch
+    // the approach saw
+    let sensor = sensor_of("condition1_sensed");
+    let truth = FrontPlane::new([1.0, 0.0, 0.097], [-0.107, 0.0, 0.2]);
+    let waiting = (0..3000).map(|i| {
+        let y = 0.01 * (i as f64 * 0.3).sin();
+        (Vector3::new(0.95, y, 0.029), std::f64::consts::PI)
+    });
+    let (est, head) = estimate_along(&sensor, &truth, approach(1.0, 0.05, 0.15).chain(waiting));
+    let est = est.expect("an estimate");
+    assert_eq!(est.seen, Seen::RiserTop);
+    let e = error_of(&est.terrain, &truth, &head);
+    assert!(e.tilt.to_degrees() < 0.3, "{e:?}");
+    assert!(e.height.abs() < 0.003 && e.edge < 0.003, "{e:?}");
+}
+
+#[test]
 fn the_estimate_of_a_pitched_step_down_is_within_the_bars_and_its_reported_sigma() {
     let sensor = sensor_of("step_down_sensed");
     let truth_terrain = Terrain {

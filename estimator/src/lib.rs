@@ -34,13 +34,14 @@
 //!   samples (RANSAC, then least squares); the edge is where the vertical
 //!   plane through it meets the front plane;
 //! - the edge does not move: a new fit replaces the one kept only where it
-//!   is surer of it or the points no longer bear the kept one out, and none
-//!   does after [`TerrainEstimator::freeze_edge`];
+//!   is surer of it, and none does after [`TerrainEstimator::freeze_edge`];
 //! - before the head rises above a step up, the front plane is out of
 //!   sight: the riser's top (the last riser point of a scan before a ray
 //!   that passes over it) gives the edge line, and the front plane is taken
 //!   through it with its `x_f` axis horizontal (its tilt across the edge is
-//!   then unknown: [`Uncertainty::tilt`] is `None`).
+//!   then unknown: [`Uncertainty::tilt`] is `None`); once the tops' ring is
+//!   full a new top replaces the kept one nearest it, so that the tops keep
+//!   the stretch of edge the approach saw.
 
 mod line;
 mod plane;
@@ -440,7 +441,7 @@ impl TerrainEstimator {
                 match (before, reading) {
                     (Reading::Rear(a), Reading::Below(_)) => self.frontier_sample(&a, ray),
                     (Reading::Below(_), Reading::Rear(b)) => self.frontier_sample(&b, &before_ray),
-                    (Reading::Above(a), Reading::Open) => self.tops.push(Top {
+                    (Reading::Above(a), Reading::Open) => self.keep_top(Top {
                         point: a,
                         origin: ray.origin.into(),
                         direction: ray.direction.into(),
@@ -448,7 +449,7 @@ impl TerrainEstimator {
                     (Reading::Above(a), Reading::Above(b) | Reading::Below(b))
                         if (b - a).xy().norm() > 2.0 * self.config.max_spacing =>
                     {
-                        self.tops.push(Top {
+                        self.keep_top(Top {
                             point: a,
                             origin: ray.origin.into(),
                             direction: ray.direction.into(),
@@ -463,6 +464,28 @@ impl TerrainEstimator {
                 }
                 previous = Some((reading, *ray));
             }
+        }
+    }
+
+    /// Keep a riser-top candidate. Once the ring is full, the new one
+    /// replaces the kept one nearest it (seen from above), not the oldest:
+    /// the edge's roll comes from the tops' spread along it, and a head
+    /// waiting at the edge reads its tops from one place, which would
+    /// otherwise fill the ring and leave a few centimetres of edge to fit.
+    fn keep_top(&mut self, top: Top) {
+        let tops = &mut self.tops.items;
+        if tops.len() < tops.capacity() {
+            tops.push(top);
+            return;
+        }
+        let gap = |t: &Top| (t.point.xy() - top.point.xy()).norm_squared();
+        let nearest = tops
+            .iter()
+            .enumerate()
+            .min_by(|(_, a), (_, b)| gap(a).total_cmp(&gap(b)))
+            .map(|(i, _)| i);
+        if let Some(i) = nearest {
+            tops[i] = top;
         }
     }
 
@@ -578,15 +601,13 @@ impl TerrainEstimator {
         };
         // the edge does not move: a fit replaces the one kept only where it
         // is surer of it (once the edge is behind the head, what is left of
-        // its points and the stray ones beside it fit worse), or where the
-        // points no longer bear the kept one out (a front plane found since
-        // has taken the points it stood on)
+        // its points and the stray ones beside it fit worse)
         let spacing = self.config.max_spacing;
         if let Some(new) = seen
             && !self.edge_frozen
-            && self.edge_plane.is_none_or(|old| {
-                !self.bears_out(&old) || new.doubt(noise, spacing) <= old.doubt(noise, spacing)
-            })
+            && self
+                .edge_plane
+                .is_none_or(|old| new.doubt(noise, spacing) <= old.doubt(noise, spacing))
         {
             self.edge_plane = Some(new);
         }
@@ -620,25 +641,6 @@ impl TerrainEstimator {
             front_points: front.inliers,
             edge_points,
         })
-    }
-
-    /// Whether the present candidates bear out the edge's plane `e`: a
-    /// riser, as many of the riser's candidates (`self.fit_points`) as a
-    /// riser is found with; the end of the rear plane, as many of its
-    /// samples (`self.flat`).
-    fn bears_out(&self, e: &EdgePlane) -> bool {
-        let tol = self.config.tolerance;
-        match e {
-            EdgePlane::Riser(r) => {
-                let near = self.fit_points.iter();
-                near.filter(|q| r.distance(&q.p).abs() <= tol).count() >= RISER_INLIERS
-            }
-            EdgePlane::RearEnd(l) => {
-                let near = self.flat.iter();
-                let within = self.config.max_spacing / 2.0 + tol;
-                near.filter(|q| l.distance(q).abs() <= within).count() >= REAR_END_INLIERS
-            }
-        }
     }
 
     /// The riser through `self.fit_points`, containing the direction `up`:
