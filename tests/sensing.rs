@@ -228,6 +228,24 @@ fn a_low_steps_top_seen_along_the_upright_fan_is_not_its_riser() {
 }
 
 #[test]
+fn a_step_up_too_low_for_a_riser_between_its_planes_is_found_by_its_foot() {
+    // 2.6 cm high: no riser point lies a tolerance (1.7 cm) above the rear
+    // plane and below the front one; the edge is where the rear plane ends
+    // at the riser's foot
+    let sensor = sensor_of("condition1_sensed");
+    let truth = FrontPlane::new([1.0, 0.0, 0.026], [0.03, -0.04, 0.15]);
+    let (est, head) = estimate_along(&sensor, &truth, approach(1.0, 0.1, 0.1));
+    let est = est.expect("an estimate");
+    assert_eq!(est.seen, Seen::StepUp);
+    let e = error_of(&est.terrain, &truth, &head);
+    assert!(e.height.abs() < 0.003 && e.edge < 0.003, "{e:?}");
+    assert!(
+        e.tilt.to_degrees() < 0.3 && e.yaw.to_degrees().abs() < 0.3,
+        "{e:?}"
+    );
+}
+
+#[test]
 fn a_step_down_whose_lower_plane_rises_sideways_is_no_step_up() {
     // rolled and pitched, the lower plane rises above the rear plane's
     // height beyond the edge: its points there are no riser (as in family run 64)

@@ -33,6 +33,13 @@
 //!   where that point lies above the front plane; a line through these
 //!   samples (RANSAC, then least squares); the edge is where the vertical
 //!   plane through it meets the front plane;
+//! - the **foot of the riser** of a step up too low for candidates between
+//!   its planes: the rear plane's last point before a reading above it,
+//!   halfway to that reading, where the front plane lies above the rear
+//!   one; a line through these, as for a step down;
+//! - once full, the rings of the riser's candidates, the tops and the edge
+//!   samples replace the kept item nearest a new one (seen from above), not
+//!   the oldest: the edge's direction comes from their spread along it;
 //! - the edge does not move: a new fit replaces the one kept only where it
 //!   is surer of it, and none does after [`TerrainEstimator::freeze_edge`];
 //! - before the head rises above a step up, the front plane is out of
@@ -61,7 +68,10 @@ pub struct Config {
     pub range_noise: f64,
     /// Largest distance of an inlier from its plane or line \[m\].
     pub tolerance: f64,
-    /// Scan points kept (the oldest are replaced).
+    /// Scan points kept in each ring (the front plane's and the rest
+    /// replace their oldest; the edge's rings keep their spread, see the
+    /// crate's documentation); the edge samples' and tops' rings hold a
+    /// quarter of it.
     pub capacity: usize,
     /// RANSAC draws per fit.
     pub iterations: usize,
@@ -152,6 +162,27 @@ impl<T: Copy> Ring<T> {
         } else {
             self.items[self.next] = item;
             self.next = (self.next + 1) % self.items.len();
+        }
+    }
+
+    /// Add `item`; once full, in place of the kept item nearest it seen
+    /// from above (`at`: an item's horizontal position), not the oldest, so
+    /// that the items keep the spread they were read over.
+    fn push_spread(&mut self, item: T, at: impl Fn(&T) -> Vector2<f64>) {
+        if self.items.len() < self.items.capacity() {
+            self.items.push(item);
+            return;
+        }
+        let here = at(&item);
+        let gap = |t: &T| (at(t) - here).norm_squared();
+        let nearest = self
+            .items
+            .iter()
+            .enumerate()
+            .min_by(|(_, a), (_, b)| gap(a).total_cmp(&gap(b)))
+            .map(|(i, _)| i);
+        if let Some(i) = nearest {
+            self.items[i] = item;
         }
     }
 }
@@ -265,6 +296,9 @@ pub struct TerrainEstimator {
     contacts: Ring<Weighted>,
     /// Samples of the rear plane's end: `[x, y]` and the rear point's `z`.
     frontier: Ring<Vector3<f64>>,
+    /// Samples of a step up's riser foot, the rear plane's end where the
+    /// next reading lies above it.
+    foot: Ring<Vector2<f64>>,
     tops: Ring<Top>,
     /// Each ray's last reading (fans one after the other), for the end of
     /// the rear plane seen from one scan to the next.
@@ -328,6 +362,7 @@ impl TerrainEstimator {
             kept: vec![Vector3::repeat(f64::INFINITY); fans * rays_per_fan],
             contacts: Ring::new(contacts),
             frontier: Ring::new(config.capacity / 4),
+            foot: Ring::new(config.capacity / 4),
             tops: Ring::new(config.capacity / 4),
             last: vec![Reading::Unknown; fans * rays_per_fan],
             rays_per_fan,
@@ -355,6 +390,7 @@ impl TerrainEstimator {
         self.kept.fill(Vector3::repeat(f64::INFINITY));
         self.contacts.items.clear();
         self.frontier.items.clear();
+        self.foot.items.clear();
         self.tops.items.clear();
         self.last.fill(Reading::Unknown);
         self.edge_plane = None;
@@ -414,7 +450,19 @@ impl TerrainEstimator {
         let gap = (on_rear.xy() - rear.xy()).norm();
         if gap <= self.config.max_spacing {
             let mid = (on_rear.xy() + rear.xy()) / 2.0;
-            self.frontier.push(Vector3::new(mid.x, mid.y, rear.z));
+            self.frontier
+                .push_spread(Vector3::new(mid.x, mid.y, rear.z), |q| q.xy());
+        }
+    }
+
+    /// A sample of a riser's foot between the rear plane's point `rear` and
+    /// the next reading `above`, which met the riser or the step's top:
+    /// halfway between them, seen from above.
+    fn foot_sample(&mut self, rear: &Vector3<f64>, above: &Vector3<f64>) {
+        let gap = (above.xy() - rear.xy()).norm();
+        if gap <= self.config.max_spacing {
+            self.foot
+                .push_spread((above.xy() + rear.xy()) / 2.0, |q| *q);
         }
     }
 
@@ -431,16 +479,18 @@ impl TerrainEstimator {
                 self.keep(base + i, p, ray.origin.into());
             }
             // the end of the rear plane, from one scan to the next
-            if let (Some(Reading::Rear(a)), Reading::Below(_)) = (self.last.get(base + i), reading)
-            {
-                let a = *a;
-                self.frontier_sample(&a, ray);
+            match (self.last.get(base + i).copied(), reading) {
+                (Some(Reading::Rear(a)), Reading::Below(_)) => self.frontier_sample(&a, ray),
+                (Some(Reading::Rear(a)), Reading::Above(b)) => self.foot_sample(&a, &b),
+                _ => {}
             }
             // ... and along this scan, either way
             if let Some((before, before_ray)) = previous {
                 match (before, reading) {
                     (Reading::Rear(a), Reading::Below(_)) => self.frontier_sample(&a, ray),
                     (Reading::Below(_), Reading::Rear(b)) => self.frontier_sample(&b, &before_ray),
+                    (Reading::Rear(a), Reading::Above(b))
+                    | (Reading::Above(b), Reading::Rear(a)) => self.foot_sample(&a, &b),
                     (Reading::Above(a), Reading::Open) => self.keep_top(Top {
                         point: a,
                         origin: ray.origin.into(),
@@ -467,26 +517,11 @@ impl TerrainEstimator {
         }
     }
 
-    /// Keep a riser-top candidate. Once the ring is full, the new one
-    /// replaces the kept one nearest it (seen from above), not the oldest:
-    /// the edge's roll comes from the tops' spread along it, and a head
-    /// waiting at the edge reads its tops from one place, which would
-    /// otherwise fill the ring and leave a few centimetres of edge to fit.
+    /// Keep a riser-top candidate, the tops spread along the edge: its roll
+    /// is their line's slope, and a head waiting at the riser reads its tops
+    /// from the centimetre of edge in front of it.
     fn keep_top(&mut self, top: Top) {
-        let tops = &mut self.tops.items;
-        if tops.len() < tops.capacity() {
-            tops.push(top);
-            return;
-        }
-        let gap = |t: &Top| (t.point.xy() - top.point.xy()).norm_squared();
-        let nearest = tops
-            .iter()
-            .enumerate()
-            .min_by(|(_, a), (_, b)| gap(a).total_cmp(&gap(b)))
-            .map(|(i, _)| i);
-        if let Some(i) = nearest {
-            tops[i] = top;
-        }
+        self.tops.push_spread(top, |t| t.point.xy());
     }
 
     /// Keep `p`, read by ray `ray`, unless that ray's last kept point is
@@ -515,7 +550,7 @@ impl TerrainEstimator {
             && r.distance(&p).abs() <= tol
             && k.front.distance(&p) < -tol
         {
-            self.riser_points.push(q);
+            self.riser_points.push_spread(q, |q| q.p.xy());
         } else {
             self.points.push(q);
         }
@@ -599,6 +634,17 @@ impl TerrainEstimator {
             },
             (r, d) => r.or(d),
         };
+        // a step up too low for points between its planes: its riser's foot,
+        // where the front plane's points lie above the rear plane (a step
+        // down's lower plane that rises through z = 0 sideways has a "foot"
+        // of its own where it climbs out of the tolerance)
+        let seen = match (seen, front) {
+            (None, Some(f)) if f.point.z > tol => self
+                .foot_line(&f)
+                .map(EdgePlane::RearEnd)
+                .filter(|e| above(&f, e)),
+            (seen, _) => seen,
+        };
         // the edge does not move: a fit replaces the one kept only where it
         // is surer of it (once the edge is behind the head, what is left of
         // its points and the stray ones beside it fit worse)
@@ -626,6 +672,7 @@ impl TerrainEstimator {
         let (seen, edge_points) = match edge {
             EdgePlane::Riser(r) if point.z > tol => (Seen::StepUp, r.inliers),
             EdgePlane::RearEnd(l) if point.z < -tol => (Seen::StepDown, l.inliers),
+            EdgePlane::RearEnd(l) if point.z > tol => (Seen::StepUp, l.inliers),
             _ => return None,
         };
         let (edge_sigma, yaw) = edge.sigmas(noise, self.config.max_spacing, &point);
@@ -641,6 +688,29 @@ impl TerrainEstimator {
             front_points: front.inliers,
             edge_points,
         })
+    }
+
+    /// The line through the riser foot's samples where the front plane
+    /// `front` lies a tolerance above the rear one (its height over the
+    /// last rear reading would not do: that reading may lie on the riser's
+    /// lowest band).
+    fn foot_line(&mut self, front: &Plane) -> Option<line::Line> {
+        let tol = self.config.tolerance;
+        self.flat.clear();
+        for q in &self.foot.items {
+            if height_at(front, q) > tol {
+                self.flat.push(*q);
+            }
+        }
+        line::ransac(
+            &self.flat,
+            self.config.max_spacing / 2.0 + tol,
+            self.config.iterations,
+            REAR_END_INLIERS,
+            0.02,
+            &mut self.rng,
+            |_, _| true,
+        )
     }
 
     /// The riser through `self.fit_points`, containing the direction `up`:
