@@ -11,7 +11,7 @@ use snakecross::sensor::SensorConfig;
 use snakecross::sim::range_sensor::RangeSensor;
 use snakecross::sim::run::{RunOptions, run};
 use snakecross::sim::scenario::Scenario;
-use snakecross::sim::sensing::error_of;
+use snakecross::sim::sensing::{EstimateError, error_of};
 use snakecross::sim::verdict::judge;
 use std::path::PathBuf;
 
@@ -62,6 +62,16 @@ fn estimate_along(
     }
     est.update([last.x, last.y]);
     (est.latest().copied(), last)
+}
+
+/// The bar on an estimate: within 3 mm (height, edge) and 0.3 deg
+/// (tilt, yaw) of the truth.
+fn assert_within_the_bars(e: &EstimateError) {
+    assert!(e.height.abs() < 0.003 && e.edge < 0.003, "{e:?}");
+    assert!(
+        e.tilt.to_degrees() < 0.3 && e.yaw.to_degrees().abs() < 0.3,
+        "{e:?}"
+    );
 }
 
 fn sensor_of(scenario: &str) -> SensorConfig {
@@ -138,11 +148,7 @@ fn the_estimate_of_a_rolled_step_up_from_its_riser_and_top_is_within_the_bars() 
     let est = est.expect("an estimate");
     assert_eq!(est.seen, Seen::RiserTop);
     let e = error_of(&est.terrain, &truth, &head);
-    assert!(e.height.abs() < 0.003 && e.edge < 0.003, "{e:?}");
-    assert!(
-        e.tilt.to_degrees() < 0.3 && e.yaw.to_degrees().abs() < 0.3,
-        "{e:?}"
-    );
+    assert_within_the_bars(&e);
 }
 
 #[test]
@@ -179,11 +185,7 @@ fn the_estimate_of_a_pitched_step_down_is_within_the_bars_and_its_reported_sigma
     let est = est.expect("an estimate");
     assert_eq!(est.seen, Seen::StepDown);
     let e = error_of(&est.terrain, &truth, &head);
-    assert!(e.height.abs() < 0.003 && e.edge < 0.003, "{e:?}");
-    assert!(
-        e.tilt.to_degrees() < 0.3 && e.yaw.to_degrees().abs() < 0.3,
-        "{e:?}"
-    );
+    assert_within_the_bars(&e);
     // the errors are within four of the reported standard deviations
     let s = est.sigma;
     assert!(e.height.abs() < 4.0 * s.height, "{e:?} {s:?}");
@@ -238,11 +240,7 @@ fn a_step_up_too_low_for_a_riser_between_its_planes_is_found_by_its_foot() {
     let est = est.expect("an estimate");
     assert_eq!(est.seen, Seen::StepUp);
     let e = error_of(&est.terrain, &truth, &head);
-    assert!(e.height.abs() < 0.003 && e.edge < 0.003, "{e:?}");
-    assert!(
-        e.tilt.to_degrees() < 0.3 && e.yaw.to_degrees().abs() < 0.3,
-        "{e:?}"
-    );
+    assert_within_the_bars(&e);
 }
 
 #[test]

@@ -611,15 +611,7 @@ impl TerrainEstimator {
                 self.flat.push(q.xy());
             }
         }
-        let rear_end = line::ransac(
-            &self.flat,
-            self.config.max_spacing / 2.0 + tol,
-            self.config.iterations,
-            REAR_END_INLIERS,
-            0.02,
-            &mut self.rng,
-            |_, _| true,
-        );
+        let rear_end = self.edge_samples_line();
         // the front plane above the rear one at the edge: a step up's riser
         let above = |f: &Plane, e: &EdgePlane| {
             edge_line(f, &e.plane(), &near3).is_some_and(|(p, _)| p.z > 0.0)
@@ -702,9 +694,16 @@ impl TerrainEstimator {
                 self.flat.push(*q);
             }
         }
+        self.edge_samples_line()
+    }
+
+    /// The line through the edge samples in `self.flat` (the rear plane's
+    /// end, or a riser's foot): each sample lies within half the largest
+    /// gap it may bracket, plus the tolerance, of the edge.
+    fn edge_samples_line(&mut self) -> Option<line::Line> {
         line::ransac(
             &self.flat,
-            self.config.max_spacing / 2.0 + tol,
+            self.config.max_spacing / 2.0 + self.config.tolerance,
             self.config.iterations,
             REAR_END_INLIERS,
             0.02,
