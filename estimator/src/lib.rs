@@ -109,7 +109,8 @@ pub struct Ray {
 /// What the estimate rests on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Seen {
-    /// The front plane and the riser of a step up.
+    /// The front plane and the riser of a step up (or, for a step too low
+    /// for riser points between its planes, the riser's foot).
     StepUp,
     /// The front plane and the end of the rear plane of a step down.
     StepDown,
@@ -210,8 +211,8 @@ struct Top {
 }
 
 /// The plane through the edge that bounds the front plane: the riser of a
-/// step up, or the vertical plane through the end of the rear plane of a
-/// step down (a line of samples).
+/// step up, or the vertical plane through a line of samples where the rear
+/// plane ends (at a step down's edge, or at a low step up's riser foot).
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum EdgePlane {
     Riser(Plane),
