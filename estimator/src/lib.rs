@@ -448,9 +448,7 @@ impl TerrainEstimator {
             return;
         }
         let on_rear = o + d * (-o.z / d.z);
-        let gap = (on_rear.xy() - rear.xy()).norm();
-        if gap <= self.config.max_spacing {
-            let mid = (on_rear.xy() + rear.xy()) / 2.0;
+        if let Some(mid) = self.bracketed(&rear.xy(), &on_rear.xy()) {
             self.frontier
                 .push_spread(Vector3::new(mid.x, mid.y, rear.z), |q| q.xy());
         }
@@ -460,11 +458,15 @@ impl TerrainEstimator {
     /// the next reading `above`, which met the riser or the step's top:
     /// halfway between them, seen from above.
     fn foot_sample(&mut self, rear: &Vector3<f64>, above: &Vector3<f64>) {
-        let gap = (above.xy() - rear.xy()).norm();
-        if gap <= self.config.max_spacing {
-            self.foot
-                .push_spread((above.xy() + rear.xy()) / 2.0, |q| *q);
+        if let Some(mid) = self.bracketed(&rear.xy(), &above.xy()) {
+            self.foot.push_spread(mid, |q| *q);
         }
+    }
+
+    /// The edge sample between the horizontal points `a` and `b` that
+    /// bracket it: halfway, where they are at most `max_spacing` apart.
+    fn bracketed(&self, a: &Vector2<f64>, b: &Vector2<f64>) -> Option<Vector2<f64>> {
+        ((b - a).norm() <= self.config.max_spacing).then(|| (a + b) / 2.0)
     }
 
     /// One scan of fan `fan`: its rays in the fan's order.
