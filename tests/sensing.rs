@@ -12,6 +12,7 @@ use snakecross::sim::range_sensor::RangeSensor;
 use snakecross::sim::run::{RunOptions, run};
 use snakecross::sim::scenario::Scenario;
 use snakecross::sim::sensing::{EstimateError, error_of};
+use snakecross::sim::sweep::{Case, Family};
 use snakecross::sim::verdict::judge;
 use std::path::PathBuf;
 
@@ -190,6 +191,37 @@ fn the_estimate_of_a_pitched_step_down_is_within_the_bars_and_its_reported_sigma
     let s = est.sigma;
     assert!(e.height.abs() < 4.0 * s.height, "{e:?} {s:?}");
     assert!(e.tilt < 4.0 * s.tilt.unwrap(), "{e:?} {s:?}");
+}
+
+#[test]
+fn the_reported_edge_sigma_of_a_step_down_matches_the_scatter_of_its_estimates() {
+    // 40 approaches, each with its own sensor noise and swing: the edge's
+    // errors against the reported sigmas (a Monte Carlo check)
+    let truth = FrontPlane::new([1.0, 0.0, -0.06], [0.05, -0.08, -0.25]);
+    let (mut yaw_sq, mut yaw_sigma, mut edge_sq, mut edge_sigma) = (0.0, 0.0, 0.0, 0.0);
+    let draws = 40;
+    for k in 0..draws {
+        let mut sensor = sensor_of("step_down_sensed");
+        sensor.seed = 100 + k;
+        let swing = 0.02 + 0.001 * k as f64;
+        let (est, head) = estimate_along(&sensor, &truth, approach(1.0, 0.05, swing));
+        let est = est.expect("an estimate");
+        let e = error_of(&est.terrain, &truth, &head);
+        yaw_sq += e.yaw.powi(2);
+        edge_sq += e.edge.powi(2);
+        yaw_sigma += est.sigma.yaw;
+        edge_sigma += est.sigma.edge;
+    }
+    let n = draws as f64;
+    for (what, scatter, reported) in [
+        ("yaw", (yaw_sq / n).sqrt(), yaw_sigma / n),
+        ("edge", (edge_sq / n).sqrt(), edge_sigma / n),
+    ] {
+        assert!(
+            scatter > 0.5 * reported && scatter < 1.5 * reported,
+            "{what}: scatter {scatter}, reported {reported}"
+        );
+    }
 }
 
 /// Every terrain given to the controller along `path`, and the last
@@ -413,4 +445,56 @@ fn a_lower_plane_rising_through_the_rear_planes_height_keeps_its_tilt() {
         err.height.abs() < 0.001 && err.tilt.to_degrees() < 0.1,
         "{err:?}"
     );
+}
+
+/// The largest yaw error of the terrain given to the controller over a
+/// family run of `families/paper_sensed.toml` on `case`'s terrain and start.
+fn worst_yaw_given(case: Case) -> f64 {
+    let family = Family::from_file(&root().join("families/paper_sensed.toml"), &root()).unwrap();
+    let mut sc = family.scenario(0, &case, &root()).unwrap();
+    sc.output = std::env::temp_dir().join(format!(
+        "snakecross-sensing-{}-{}",
+        std::process::id(),
+        case.height
+    ));
+    let result = run(&sc, RunOptions::default()).unwrap();
+    result
+        .estimates
+        .iter()
+        .filter(|r| r.given)
+        .map(|r| r.in_use_error.yaw.abs())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn an_edge_across_the_rear_planes_readings_is_not_given() {
+    // family run 24: a fit that mixed surfaces put a step down's edge 73 deg
+    // off, across the rear plane, with a sigma of 0.09 deg
+    let case = Case {
+        height: -0.0424,
+        roll: 0.0425,
+        pitch: 0.1166,
+        edge_yaw: -0.0620,
+        distance: 1.278,
+        heading: -0.1127,
+    };
+    let worst = worst_yaw_given(case).to_degrees();
+    assert!(worst < 1.0, "{worst} deg");
+}
+
+#[test]
+fn a_lower_plane_rising_out_of_the_rear_planes_band_has_no_riser_foot() {
+    // family run 10: rolled and pitched, the lower plane of a step down
+    // climbs out of the tolerance of z = 0 beyond the edge; where its points
+    // leave that band is no step up's edge (it was taken for one, 45 deg off)
+    let case = Case {
+        height: -0.0413,
+        roll: -0.1298,
+        pitch: -0.1254,
+        edge_yaw: 0.2407,
+        distance: 1.428,
+        heading: 0.2861,
+    };
+    let worst = worst_yaw_given(case).to_degrees();
+    assert!(worst < 1.0, "{worst} deg");
 }

@@ -36,7 +36,14 @@
 //! - the **foot of the riser** of a step up too low for candidates between
 //!   its planes: the rear plane's last point before a reading above it,
 //!   halfway to that reading, where the front plane lies above the rear
-//!   one; a line through these, as for a step down;
+//!   one; a line through these, as for a step down, where the front plane
+//!   lies more than the tolerance and the noise above it (a front plane
+//!   that rises through the rear plane's band with no step has a "foot"
+//!   where its points leave the band, at the tolerance's height);
+//! - no edge may lie across the rear plane: an edge (a new fit, or the one
+//!   kept) with more than a stray reading or two of the last readings on
+//!   the rear plane clear beyond it, off the front plane, is dropped (a fit
+//!   that mixes surfaces puts it there);
 //! - once full, the rings of the riser's candidates, the tops and the edge
 //!   samples replace the kept item nearest a new one (seen from above), not
 //!   the oldest: the edge's direction comes from their spread along it;
@@ -210,32 +217,82 @@ struct Top {
     direction: Vector3<f64>,
 }
 
+/// A sample of the edge seen from above: halfway between the two points
+/// that bracket it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct EdgeSample {
+    at: Vector2<f64>,
+    /// The rear plane's point's height.
+    z: f64,
+    /// From one bracketing point to the other: the edge lies anywhere between.
+    gap: Vector2<f64>,
+    /// The variance of `at` from the range noise of the bracketing readings \[m²\].
+    noise2: f64,
+}
+
+/// A line through edge samples, with the standard deviations of its
+/// least-squares fit from each sample's own variance.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct SampledLine {
+    line: line::Line,
+    /// Of the line's offset at its centroid \[m\].
+    offset: f64,
+    /// Of its direction \[rad\].
+    turn: f64,
+}
+
+impl SampledLine {
+    /// The line's fit and its standard deviations, `samples` those fitted:
+    /// a sample's variance across the line is that of a point uniform over
+    /// its gap, `(gap . n)^2 / 12`, plus its readings' noise; the fit's
+    /// (unweighted) offset and slope then have the variances
+    /// `sum(var_i) / n^2` and `sum(s_i^2 var_i) / sum(s_i^2)^2`, `s_i` a
+    /// sample's position along the line from the centroid. Neither is less
+    /// than the fit's residuals give.
+    fn of(line: line::Line, samples: impl Iterator<Item = EdgeSample>) -> Self {
+        let normal = Vector2::new(-line.direction.y, line.direction.x);
+        let (mut count, mut sum_var, mut sum_s2, mut sum_s2_var) = (0usize, 0.0, 0.0, 0.0);
+        for q in samples {
+            let var = normal.dot(&q.gap).powi(2) / 12.0 + q.noise2;
+            let s = line.direction.dot(&(q.at - line.point));
+            count += 1;
+            sum_var += var;
+            sum_s2 += s * s;
+            sum_s2_var += s * s * var;
+        }
+        let n = line.inliers as f64;
+        let spread = (line.spread * n.sqrt()).max(1e-12);
+        SampledLine {
+            line,
+            offset: (sum_var.sqrt() / count.max(1) as f64).max(line.rms / n.sqrt()),
+            turn: (sum_s2_var.sqrt() / sum_s2.max(1e-24)).max(line.rms / spread),
+        }
+    }
+}
+
 /// The plane through the edge that bounds the front plane: the riser of a
 /// step up, or the vertical plane through a line of samples where the rear
 /// plane ends (at a step down's edge, or at a low step up's riser foot).
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum EdgePlane {
     Riser(Plane),
-    RearEnd(line::Line),
+    RearEnd(SampledLine),
 }
 
 impl EdgePlane {
     /// The standard deviations of the edge's position at `at` \[m\] and of
-    /// its direction \[rad\], from the fit's residuals (at least the sensor's
-    /// `noise`; a rear-end sample's at least that of a point uniform over a
-    /// gap of `spacing`).
-    fn sigmas(&self, noise: f64, spacing: f64, at: &Vector3<f64>) -> (f64, f64) {
+    /// its direction \[rad\]: a riser's from its fit's residuals (at least
+    /// the sensor's `noise`), a line of samples' from theirs
+    /// ([`SampledLine::of`]).
+    fn sigmas(&self, noise: f64, at: &Vector3<f64>) -> (f64, f64) {
         match self {
             EdgePlane::Riser(r) => (
                 r.offset_sigma(noise, at),
                 r.turn_sigma(noise, &Vector3::z()),
             ),
-            EdgePlane::RearEnd(l) => {
-                let n = (l.inliers as f64).sqrt();
-                let sample = l.rms.max(spacing / 12f64.sqrt());
-                let arm = l.direction.dot(&(at.xy() - l.point));
-                let yaw = sample / (l.spread * n).max(1e-12);
-                (((sample / n).powi(2) + (arm * yaw).powi(2)).sqrt(), yaw)
+            EdgePlane::RearEnd(e) => {
+                let arm = e.line.direction.dot(&(at.xy() - e.line.point));
+                ((e.offset.powi(2) + (arm * e.turn).powi(2)).sqrt(), e.turn)
             }
         }
     }
@@ -243,19 +300,19 @@ impl EdgePlane {
     /// How unsure the fit is of the edge: the standard deviation of its
     /// position at its centre \[m\] plus that of its direction \[rad\] over
     /// a metre.
-    fn doubt(&self, noise: f64, spacing: f64) -> f64 {
+    fn doubt(&self, noise: f64) -> f64 {
         let centre = match self {
             EdgePlane::Riser(r) => r.point,
-            EdgePlane::RearEnd(l) => Vector3::new(l.point.x, l.point.y, 0.0),
+            EdgePlane::RearEnd(e) => Vector3::new(e.line.point.x, e.line.point.y, 0.0),
         };
-        let (edge, yaw) = self.sigmas(noise, spacing, &centre);
+        let (edge, yaw) = self.sigmas(noise, &centre);
         edge + yaw
     }
 
     fn plane(&self) -> Plane {
         match self {
             EdgePlane::Riser(p) => *p,
-            EdgePlane::RearEnd(l) => Plane {
+            EdgePlane::RearEnd(SampledLine { line: l, .. }) => Plane {
                 point: Vector3::new(l.point.x, l.point.y, 0.0),
                 normal: Vector3::new(-l.direction.y, l.direction.x, 0.0),
                 axes: [Vector3::zeros(); 2],
@@ -295,11 +352,13 @@ pub struct TerrainEstimator {
     /// (the robot at rest) adds nothing.
     kept: Vec<Vector3<f64>>,
     contacts: Ring<Weighted>,
-    /// Samples of the rear plane's end: `[x, y]` and the rear point's `z`.
-    frontier: Ring<Vector3<f64>>,
+    /// The last readings on the rear plane (an edge must not lie across them).
+    rear: Ring<Vector3<f64>>,
+    /// Samples of the rear plane's end.
+    frontier: Ring<EdgeSample>,
     /// Samples of a step up's riser foot, the rear plane's end where the
     /// next reading lies above it.
-    foot: Ring<Vector2<f64>>,
+    foot: Ring<EdgeSample>,
     tops: Ring<Top>,
     /// Each ray's last reading (fans one after the other), for the end of
     /// the rear plane seen from one scan to the next.
@@ -316,6 +375,8 @@ pub struct TerrainEstimator {
     /// Scratch of the fits, sized once.
     fit_points: Vec<Weighted>,
     flat: Vec<Vector2<f64>>,
+    /// The edge samples whose positions `flat` holds.
+    flat_samples: Vec<EdgeSample>,
     /// Where each of `flat`'s points was seen from, in its plane.
     flat_from: Vec<Vector2<f64>>,
     top_points: Vec<Weighted>,
@@ -333,6 +394,10 @@ const CLEAR_OF_EDGE: f64 = 0.05;
 /// of the rear plane is.
 const RISER_INLIERS: usize = 15;
 const REAR_END_INLIERS: usize = 10;
+
+/// The most readings on the rear plane an edge may have clear beyond it,
+/// off the front plane (the sensor's stray readings).
+const REAR_BEYOND_MAX: usize = 2;
 
 /// The sine of the smallest angle between a riser's line and the sight
 /// line to one of its points from where the sensor read it (20°). An
@@ -362,6 +427,7 @@ impl TerrainEstimator {
             sorter: None,
             kept: vec![Vector3::repeat(f64::INFINITY); fans * rays_per_fan],
             contacts: Ring::new(contacts),
+            rear: Ring::new(config.capacity),
             frontier: Ring::new(config.capacity / 4),
             foot: Ring::new(config.capacity / 4),
             tops: Ring::new(config.capacity / 4),
@@ -372,6 +438,7 @@ impl TerrainEstimator {
             sensor_at: Vector3::zeros(),
             fit_points: Vec::with_capacity(3 * config.capacity + contacts),
             flat: Vec::with_capacity(2 * config.capacity),
+            flat_samples: Vec::with_capacity(config.capacity / 4),
             flat_from: Vec::with_capacity(2 * config.capacity),
             top_points: Vec::with_capacity(config.capacity / 4),
             rng: SplitMix64::new(config.seed),
@@ -390,6 +457,7 @@ impl TerrainEstimator {
         self.sorter = None;
         self.kept.fill(Vector3::repeat(f64::INFINITY));
         self.contacts.items.clear();
+        self.rear.items.clear();
         self.frontier.items.clear();
         self.foot.items.clear();
         self.tops.items.clear();
@@ -441,16 +509,16 @@ impl TerrainEstimator {
     }
 
     /// A sample of the rear plane's end between its point `rear` and the
-    /// ray that fell past it: halfway to where that ray meets `z = 0`.
+    /// ray that fell past it: halfway to where that ray meets `z = 0`
+    /// (a geometric point: only `rear` carries the range noise).
     fn frontier_sample(&mut self, rear: &Vector3<f64>, ray: &Ray) {
         let (o, d) = (Vector3::from(ray.origin), Vector3::from(ray.direction));
         if d.z >= -1e-6 {
             return;
         }
         let on_rear = o + d * (-o.z / d.z);
-        if let Some(mid) = self.bracketed(&rear.xy(), &on_rear.xy()) {
-            self.frontier
-                .push_spread(Vector3::new(mid.x, mid.y, rear.z), |q| q.xy());
+        if let Some(q) = self.bracketed(rear, &on_rear.xy(), 1) {
+            self.frontier.push_spread(q, |q| q.at);
         }
     }
 
@@ -458,15 +526,24 @@ impl TerrainEstimator {
     /// the next reading `above`, which met the riser or the step's top:
     /// halfway between them, seen from above.
     fn foot_sample(&mut self, rear: &Vector3<f64>, above: &Vector3<f64>) {
-        if let Some(mid) = self.bracketed(&rear.xy(), &above.xy()) {
-            self.foot.push_spread(mid, |q| *q);
+        if let Some(q) = self.bracketed(rear, &above.xy(), 2) {
+            self.foot.push_spread(q, |q| q.at);
         }
     }
 
-    /// The edge sample between the horizontal points `a` and `b` that
-    /// bracket it: halfway, where they are at most `max_spacing` apart.
-    fn bracketed(&self, a: &Vector2<f64>, b: &Vector2<f64>) -> Option<Vector2<f64>> {
-        ((b - a).norm() <= self.config.max_spacing).then(|| (a + b) / 2.0)
+    /// The edge sample between the rear plane's point `rear` and the
+    /// horizontal point `b` that bracket it, `noisy` of the two read by the
+    /// sensor: halfway, where they are at most `max_spacing` apart.
+    fn bracketed(&self, rear: &Vector3<f64>, b: &Vector2<f64>, noisy: u32) -> Option<EdgeSample> {
+        let a = rear.xy();
+        let gap = b - a;
+        (gap.norm() <= self.config.max_spacing).then(|| EdgeSample {
+            at: (a + b) / 2.0,
+            z: rear.z,
+            gap,
+            // half of each reading's error moves the midpoint
+            noise2: f64::from(noisy) * (self.config.range_noise / 2.0).powi(2),
+        })
     }
 
     /// One scan of fan `fan`: its rays in the fan's order.
@@ -478,8 +555,10 @@ impl TerrainEstimator {
         let mut previous: Option<(Reading, Ray)> = None;
         for (i, ray) in rays.iter().take(self.rays_per_fan).enumerate() {
             let reading = self.read(ray);
-            if let Reading::Above(p) | Reading::Below(p) = reading {
-                self.keep(base + i, p, ray.origin.into());
+            match reading {
+                Reading::Above(p) | Reading::Below(p) => self.keep(base + i, p, ray.origin.into()),
+                Reading::Rear(p) => self.rear.push(p),
+                Reading::Unknown | Reading::Open => {}
             }
             // the end of the rear plane, from one scan to the next
             match (self.last.get(base + i).copied(), reading) {
@@ -608,10 +687,10 @@ impl TerrainEstimator {
         // the rear plane ends where its last point lies above the front
         // plane: where a front plane rises through z = 0 beyond the edge, its
         // own points near z = 0 make an end of their own
-        self.flat.clear();
+        self.flat_samples.clear();
         for q in &self.frontier.items {
-            if front.is_none_or(|f| q.z - height_at(&f, &q.xy()) > tol) {
-                self.flat.push(q.xy());
+            if front.is_none_or(|f| q.z - height_at(&f, &q.at) > tol) {
+                self.flat_samples.push(*q);
             }
         }
         let rear_end = self.edge_samples_line();
@@ -640,15 +719,21 @@ impl TerrainEstimator {
                 .filter(|e| above(&f, e)),
             (seen, _) => seen,
         };
+        // no edge may lie across the rear plane, not even the one kept
+        // (until it is frozen): the readings may show it wrong later
+        let contradicted = |e: &EdgePlane| front.is_some_and(|f| self.contradicted(&f, e, &near3));
+        let seen = seen.filter(|e| !contradicted(e));
+        if !self.edge_frozen && self.edge_plane.as_ref().is_some_and(contradicted) {
+            self.edge_plane = None;
+        }
         // the edge does not move: a fit replaces the one kept only where it
         // is surer of it (once the edge is behind the head, what is left of
         // its points and the stray ones beside it fit worse)
-        let spacing = self.config.max_spacing;
         if let Some(new) = seen
             && !self.edge_frozen
             && self
                 .edge_plane
-                .is_none_or(|old| new.doubt(noise, spacing) <= old.doubt(noise, spacing))
+                .is_none_or(|old| new.doubt(noise) <= old.doubt(noise))
         {
             self.edge_plane = Some(new);
         }
@@ -666,11 +751,11 @@ impl TerrainEstimator {
         let tilt = Some(front.tilt_sigma(noise));
         let (seen, edge_points) = match edge {
             EdgePlane::Riser(r) if point.z > tol => (Seen::StepUp, r.inliers),
-            EdgePlane::RearEnd(l) if point.z < -tol => (Seen::StepDown, l.inliers),
-            EdgePlane::RearEnd(l) if point.z > tol => (Seen::StepUp, l.inliers),
+            EdgePlane::RearEnd(e) if point.z < -tol => (Seen::StepDown, e.line.inliers),
+            EdgePlane::RearEnd(e) if point.z > tol => (Seen::StepUp, e.line.inliers),
             _ => return None,
         };
-        let (edge_sigma, yaw) = edge.sigmas(noise, self.config.max_spacing, &point);
+        let (edge_sigma, yaw) = edge.sigmas(noise, &point);
         Some(Estimate {
             terrain,
             seen,
@@ -685,34 +770,66 @@ impl TerrainEstimator {
         })
     }
 
+    /// Whether the readings on the rear plane contradict the edge `edge`
+    /// with the front plane `front`: more than [`REAR_BEYOND_MAX`] of the
+    /// last of them lie clear beyond the edge (by [`CLEAR_OF_EDGE`], toward
+    /// the front plane's points) and off the front plane. Beyond a true
+    /// edge the rear plane has ended; a fit that mixes surfaces puts the
+    /// edge across the rear plane.
+    fn contradicted(&self, front: &Plane, edge: &EdgePlane, near3: &Vector3<f64>) -> bool {
+        let Some((point, dir)) = edge_line(front, &edge.plane(), near3) else {
+            return false;
+        };
+        let tol = self.config.tolerance;
+        let across = Vector2::new(-dir.y, dir.x);
+        let side = across.dot(&(front.point - point).xy()).signum();
+        let beyond = |p: &&Vector3<f64>| {
+            side * across.dot(&(*p - point).xy()) > CLEAR_OF_EDGE
+                && (height_at(front, &p.xy()) - p.z).abs() > tol
+        };
+        self.rear.items.iter().filter(beyond).count() > REAR_BEYOND_MAX
+    }
+
     /// The line through the riser foot's samples where the front plane
     /// `front` lies a tolerance above the rear one (its height over the
     /// last rear reading would not do: that reading may lie on the riser's
     /// lowest band).
-    fn foot_line(&mut self, front: &Plane) -> Option<line::Line> {
+    fn foot_line(&mut self, front: &Plane) -> Option<SampledLine> {
         let tol = self.config.tolerance;
-        self.flat.clear();
+        self.flat_samples.clear();
         for q in &self.foot.items {
-            if height_at(front, q) > tol {
-                self.flat.push(*q);
+            if height_at(front, &q.at) > tol {
+                self.flat_samples.push(*q);
             }
         }
+        // a front plane that rises through the tolerance of the rear plane's
+        // height with no step has a "foot" of its own where its points leave
+        // that band: at the tolerance itself, within the noise
         self.edge_samples_line()
+            .filter(|l| height_at(front, &l.line.point) > tol + self.config.range_noise)
     }
 
-    /// The line through the edge samples in `self.flat` (the rear plane's
-    /// end, or a riser's foot): each sample lies within half the largest
-    /// gap it may bracket, plus the tolerance, of the edge.
-    fn edge_samples_line(&mut self) -> Option<line::Line> {
-        line::ransac(
+    /// The line through the edge samples in `self.flat_samples` (the rear
+    /// plane's end, or a riser's foot): each sample lies within half the
+    /// largest gap it may bracket, plus the tolerance, of the edge.
+    fn edge_samples_line(&mut self) -> Option<SampledLine> {
+        let within = self.config.max_spacing / 2.0 + self.config.tolerance;
+        self.flat.clear();
+        self.flat.extend(self.flat_samples.iter().map(|q| q.at));
+        let line = line::ransac(
             &self.flat,
-            self.config.max_spacing / 2.0 + self.config.tolerance,
+            within,
             self.config.iterations,
             REAR_END_INLIERS,
             0.02,
             &mut self.rng,
             |_, _| true,
-        )
+        )?;
+        let inliers = self.flat_samples.iter().copied();
+        Some(SampledLine::of(
+            line,
+            inliers.filter(|q| line.distance(&q.at).abs() <= within),
+        ))
     }
 
     /// The riser through `self.fit_points`, containing the direction `up`:
