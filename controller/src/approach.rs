@@ -14,12 +14,15 @@
 //! - a **wave** `a sin(2 pi (u - u_b) / lambda)` that the body at rest can
 //!   lie along (it continues behind the head) and that fades out, with a
 //!   C2 window, before `u_b`;
-//! - a **turn** from the initial heading onto the edge's normal, done by `u_b`
-//!   (or over at least half a wavelength, where the approach is too short
-//!   for that);
+//! - a **turn** from the initial heading toward the edge's normal, done by
+//!   `u_b`, bending a yaw joint by at most half of `psi_lim`: where the way
+//!   to `u_b` is too short for the whole turn at that, the turn stops short
+//!   of the normal and the robot meets the edge obliquely (a turn carried
+//!   on into the run-in leaves the front part curved, and lifted it hangs
+//!   out to the side of the support);
 //! - a **straight run-in** from `u_b` to the end, as long as the front part
 //!   (head to wheel `n_h`), so the part the head adaptive motion lifts is
-//!   straight and normal to the edge.
+//!   straight (and normal to the edge where the turn is whole).
 //!
 //! `u` is the distance travelled along the edge normal from the start. Every
 //! length and the wave's size come from the robot's geometry
@@ -39,8 +42,10 @@ pub struct ApproachPath {
     pub start: [f64; 2],
     /// Unit vector normal to the edge, toward the front plane.
     pub forward: [f64; 2],
-    /// Slope of the turn at the start (the initial heading's, less the wave's).
+    /// Slope of the turn at the start (the initial heading's, less the
+    /// wave's) and at its end (0: along the edge normal).
     pub slope: f64,
+    pub end_slope: f64,
     /// Length `U` of the turn along `u` \[m\].
     pub turn_length: f64,
     /// Where the run-in starts, `u_b` \[m\].
@@ -75,7 +80,9 @@ impl ApproachPath {
     /// than one bend, and its amplitude bends a yaw joint by a quarter of
     /// `psi_lim` where the wave curves most (a joint's angle is about the
     /// curvature times the distance between yaw joints); it fades out over
-    /// half a wavelength.
+    /// half a wavelength. The turn's largest curvature,
+    /// `|slope - end_slope| pi / (2 U)`, bends a yaw joint (about the
+    /// curvature times their spacing) by at most `psi_lim / 2`.
     pub fn new(head: [f64; 3], front: &FrontPlane<f64>, stop: f64, geometry: &Geometry) -> Self {
         let forward = front.toward_front();
         let distance = front.edge_distance(&nalgebra::Vector3::new(head[0], head[1], 0.0));
@@ -92,7 +99,8 @@ impl ApproachPath {
             start: [head[0], head[1]],
             forward,
             slope: 0.0,
-            turn_length: run_in_start.max(length.min(wavelength / 2.0)),
+            end_slope: 0.0,
+            turn_length: run_in_start.max(0.0),
             run_in_start,
             fade: wavelength / 2.0,
             wavelength,
@@ -104,6 +112,8 @@ impl ApproachPath {
         let [w0, w0_slope, _] = path.wave(0.0);
         path.offset = w0;
         path.slope = phi0.tan() - w0_slope;
+        let most_turn = path.turn_length * geometry.joint_limit / (PI * yaw_spacing);
+        path.end_slope = path.slope - path.slope.clamp(-most_turn, most_turn);
         path
     }
 
@@ -132,22 +142,24 @@ impl ApproachPath {
         [e * w, e1 * w + e * w1, e2 * w + 2.0 * e1 * w1 + e * w2]
     }
 
-    /// The turn `slope (u/2 + U/(2 pi) sin(pi u / U))`: its slope falls from
-    /// `slope` to 0 over `U` as `(1 + cos(pi u / U)) / 2`, and is `slope`
-    /// behind the start. Value, slope, curvature.
+    /// The turn `e u + (s - e) (u/2 + U/(2 pi) sin(pi u / U))` (`s` the
+    /// slope at the start, `e` at the end): its slope falls from `s` to `e`
+    /// over `U` as `(1 + cos(pi u / U)) / 2`, is `s` behind the start and
+    /// `e` beyond `U`. Value, slope, curvature.
     fn turn(&self, u: f64) -> [f64; 3] {
-        let big_u = self.turn_length;
+        let (big_u, s, e) = (self.turn_length, self.slope, self.end_slope);
         if u <= 0.0 {
-            return [self.slope * u, self.slope, 0.0];
+            return [s * u, s, 0.0];
         }
         if big_u <= 0.0 || u >= big_u {
-            return [self.slope * big_u.max(0.0) / 2.0, 0.0, 0.0];
+            let u_end = big_u.max(0.0);
+            return [e * u_end + (s - e) * u_end / 2.0 + e * (u - u_end), e, 0.0];
         }
         let k = PI / big_u;
         [
-            self.slope * (u / 2.0 + (k * u).sin() / (2.0 * k)),
-            self.slope * (1.0 + (k * u).cos()) / 2.0,
-            -self.slope * k * (k * u).sin() / 2.0,
+            e * u + (s - e) * (u / 2.0 + (k * u).sin() / (2.0 * k)),
+            e + (s - e) * (1.0 + (k * u).cos()) / 2.0,
+            -(s - e) * k * (k * u).sin() / 2.0,
         ]
     }
 
@@ -252,6 +264,37 @@ mod tests {
                 "curved at {u}: {}",
                 path.at(u).per_metre[2]
             );
+        }
+    }
+
+    /// From 0.65 m before the edge, heading 30 deg off its normal, the paper's
+    /// robot has 0.08 m before its run-in: too short for the whole turn at
+    /// half of `psi_lim`. It turns at that and no more, and meets the edge
+    /// obliquely with its run-in straight.
+    #[test]
+    fn a_short_start_turns_as_far_as_the_joints_allow_and_runs_in_straight() {
+        let g = paper();
+        let front = FrontPlane::new([0.65, 0.0, 0.06], [0.0, 0.0, 0.0]);
+        let head = [0.0, 0.0, PI - 30f64.to_radians()];
+        let path = ApproachPath::new(head, &front, 0.025, &g);
+        let spacing = 2.0 * 0.0905;
+        // the turn's own curvature, as the wave fades out over it
+        let turn_most = (0..=1000)
+            .map(|i| path.turn(path.turn_length * i as f64 / 1000.0)[2].abs())
+            .fold(0.0, f64::max);
+        assert!(
+            (turn_most * spacing - g.joint_limit / 2.0).abs() < 1e-3,
+            "{turn_most}"
+        );
+        let end = path.at(path.length).pose[2];
+        let (start_off, end_off) = (angle_error(head[2], PI), angle_error(end, PI));
+        assert!(
+            end_off.abs() > 0.01 && end_off.abs() < start_off.abs(),
+            "{end_off}"
+        );
+        for i in 0..=10 {
+            let u = path.run_in_start + (path.length - path.run_in_start) * i as f64 / 10.0;
+            assert!(path.at(u).per_metre[2].abs() < 1e-9, "curved at {u}");
         }
     }
 
