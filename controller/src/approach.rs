@@ -46,8 +46,6 @@ pub struct ApproachPath {
     /// wave's) and at its end (0: along the edge normal).
     pub slope: f64,
     pub end_slope: f64,
-    /// Length `U` of the turn along `u` \[m\].
-    pub turn_length: f64,
     /// Where the run-in starts, `u_b` \[m\].
     pub run_in_start: f64,
     /// Length over which the wave fades out before `u_b` \[m\].
@@ -100,7 +98,6 @@ impl ApproachPath {
             forward,
             slope: 0.0,
             end_slope: 0.0,
-            turn_length: run_in_start.max(0.0),
             run_in_start,
             fade: wavelength / 2.0,
             wavelength,
@@ -112,7 +109,7 @@ impl ApproachPath {
         let [w0, w0_slope, _] = path.wave(0.0);
         path.offset = w0;
         path.slope = phi0.tan() - w0_slope;
-        let most_turn = path.turn_length * geometry.joint_limit / (PI * yaw_spacing);
+        let most_turn = path.turn_length() * geometry.joint_limit / (PI * yaw_spacing);
         path.end_slope = path.slope - path.slope.clamp(-most_turn, most_turn);
         path
     }
@@ -142,18 +139,22 @@ impl ApproachPath {
         [e * w, e1 * w + e * w1, e2 * w + 2.0 * e1 * w1 + e * w2]
     }
 
+    /// The turn's length `U` along `u` \[m\]: it is done by the run-in's start.
+    pub fn turn_length(&self) -> f64 {
+        self.run_in_start.max(0.0)
+    }
+
     /// The turn `e u + (s - e) (u/2 + U/(2 pi) sin(pi u / U))` (`s` the
     /// slope at the start, `e` at the end): its slope falls from `s` to `e`
     /// over `U` as `(1 + cos(pi u / U)) / 2`, is `s` behind the start and
     /// `e` beyond `U`. Value, slope, curvature.
     fn turn(&self, u: f64) -> [f64; 3] {
-        let (big_u, s, e) = (self.turn_length, self.slope, self.end_slope);
+        let (big_u, s, e) = (self.turn_length(), self.slope, self.end_slope);
         if u <= 0.0 {
             return [s * u, s, 0.0];
         }
         if big_u <= 0.0 || u >= big_u {
-            let u_end = big_u.max(0.0);
-            return [e * u_end + (s - e) * u_end / 2.0 + e * (u - u_end), e, 0.0];
+            return [e * big_u + (s - e) * big_u / 2.0 + e * (u - big_u), e, 0.0];
         }
         let k = PI / big_u;
         [
@@ -280,7 +281,7 @@ mod tests {
         let spacing = 2.0 * 0.0905;
         // the turn's own curvature, as the wave fades out over it
         let turn_most = (0..=1000)
-            .map(|i| path.turn(path.turn_length * i as f64 / 1000.0)[2].abs())
+            .map(|i| path.turn(path.turn_length() * i as f64 / 1000.0)[2].abs())
             .fold(0.0, f64::max);
         assert!(
             (turn_most * spacing - g.joint_limit / 2.0).abs() < 1e-3,
