@@ -24,6 +24,14 @@ const GIVE_HEIGHT: f64 = 0.003;
 const GIVE_EDGE: f64 = 0.003;
 const GIVE_ANGLE: f64 = 0.3 * std::f64::consts::PI / 180.0;
 
+/// Until one is given, an estimate whose edge lies less than this far
+/// ahead of the head \[m\] is given within [`NEAR_EDGE_SCALE`] times those
+/// bars: the robot waits for an estimate before its head adaptive motion,
+/// so without one it drives on over the edge it has seen; near the edge the
+/// best estimate at hand does better than none (the later ones refine it).
+const NEAR_EDGE: f64 = 0.3;
+const NEAR_EDGE_SCALE: f64 = 3.0;
+
 /// The estimator of a sensor, the terrain the robot was told, and the
 /// estimate in use.
 pub struct Estimating {
@@ -149,7 +157,11 @@ impl Estimating {
     pub fn update(&mut self, head: [f64; 2]) -> Option<Terrain> {
         let near = self.in_use.map_or(head, |t| [t.p_front[0], t.p_front[1]]);
         self.latest = self.estimator.estimate(near);
-        let e = self.latest.filter(good_enough)?;
+        let scale = match (self.in_use, &self.latest) {
+            (None, Some(e)) if edge_ahead(&e.terrain, head) < NEAR_EDGE => NEAR_EDGE_SCALE,
+            _ => 1.0,
+        };
+        let e = self.latest.filter(|e| good_enough(e, scale))?;
         let next = match self.in_use {
             Some(old) => toward(&old, &e.terrain),
             None => e.terrain,
@@ -161,13 +173,21 @@ impl Estimating {
     }
 }
 
-/// Whether an estimate's reported uncertainty is small enough to be given.
-fn good_enough(e: &Estimate) -> bool {
+/// Whether an estimate's reported uncertainty is within `scale` times the
+/// bars to be given.
+fn good_enough(e: &Estimate, scale: f64) -> bool {
     let s = &e.sigma;
-    s.height <= GIVE_HEIGHT
-        && s.edge <= GIVE_EDGE
-        && s.yaw <= GIVE_ANGLE
-        && s.tilt.is_none_or(|t| t <= GIVE_ANGLE)
+    s.height <= scale * GIVE_HEIGHT
+        && s.edge <= scale * GIVE_EDGE
+        && s.yaw <= scale * GIVE_ANGLE
+        && s.tilt.is_none_or(|t| t <= scale * GIVE_ANGLE)
+}
+
+/// How far the edge of `terrain` lies ahead of the horizontal point `head`
+/// (`d_e` (14) of the head; negative once the head is past it).
+fn edge_ahead(terrain: &Terrain, head: [f64; 2]) -> f64 {
+    FrontPlane::new(terrain.p_front, terrain.theta_front)
+        .edge_distance(&Vector3::new(head[0], head[1], 0.0))
 }
 
 /// The point of `plane`'s edge nearest `p`.

@@ -498,3 +498,40 @@ fn a_lower_plane_rising_out_of_the_rear_planes_band_has_no_riser_foot() {
     let worst = worst_yaw_given(case).to_degrees();
     assert!(worst < 1.0, "{worst} deg");
 }
+
+#[test]
+fn an_estimate_short_of_the_bars_is_given_once_its_edge_is_near() {
+    // family run 38: the front plane is rolled so that, where the robot meets
+    // it, the step is one down; its edge's yaw sigma stays near 0.45 deg to
+    // the end (the bar is 0.3 deg), so on the bars alone nothing was given
+    // and the robot drove over the edge without a head adaptive motion
+    let case = Case {
+        height: 0.0495,
+        roll: 0.1062,
+        pitch: 0.0780,
+        edge_yaw: -0.2516,
+        distance: 0.966,
+        heading: -0.2579,
+    };
+    let family = Family::from_file(&root().join("families/paper_sensed.toml"), &root()).unwrap();
+    let mut sc = family.scenario(0, &case, &root()).unwrap();
+    sc.output = std::env::temp_dir().join(format!("snakecross-near-{}", std::process::id()));
+    let result = run(&sc, RunOptions::default()).unwrap();
+    let first = result
+        .estimates
+        .iter()
+        .find(|r| r.given)
+        .expect("an estimate given");
+    let (_, _, sigma) = first.latest.expect("the estimate given");
+    let bar = 0.3f64.to_radians();
+    assert!(sigma.yaw > bar && sigma.yaw <= 3.0 * bar, "{sigma:?}");
+    let err = first.in_use_error;
+    assert!(err.yaw.abs() < 3.0 * bar && err.edge < 0.009, "{err:?}");
+    assert!(
+        result
+            .rows
+            .iter()
+            .any(|r| r.status.phase == Phase::HeadAdaptive),
+        "no head adaptive motion"
+    );
+}

@@ -1,6 +1,11 @@
 //! `snakecross sweep`: the CI family passes, and a family below its pass
 //! rate makes the command fail and say so.
 
+use controller::Phase;
+use kinematics::frames::FrontPlane;
+use nalgebra::Vector3;
+use snakecross::sim::run::{RunOptions, run};
+use snakecross::sim::sweep::{Case, Family};
 use std::path::PathBuf;
 use std::process::Command;
 
@@ -49,12 +54,13 @@ fn the_ci_family_passes_every_bar() {
 /// The listed runs of `families/ci_sensed.toml`, crossed with the range
 /// sensor and no terrain given, pass every bar: runs of the sensed family
 /// the estimator once failed (a rising lower plane, the lower plane scanned
-/// from close over it, a low step's top taken for its riser).
+/// from close over it, a low step's top taken for its riser, and three
+/// whose estimate stayed short of the bars to the edge, never given).
 #[test]
 fn the_sensed_ci_family_passes_every_bar() {
     let out = std::env::temp_dir().join(format!("snakecross-sweep-cis-{}", std::process::id()));
     let stdout = sweep_succeeds("families/ci_sensed.toml", &out);
-    assert!(stdout.contains("3 of 3 pass every bar"), "{stdout}");
+    assert!(stdout.contains("6 of 6 pass every bar"), "{stdout}");
     std::fs::remove_dir_all(&out).ok();
 }
 
@@ -128,6 +134,44 @@ fn the_overhang_floor_keeps_the_head_over_a_rising_lower_plane() {
     );
     let acted = cycles_flagged(&log, "head_floor", "approach");
     assert!(acted > 0, "the overhang's floor never acted");
+}
+
+/// The same rising lower plane: the overhang's floor holds the head at
+/// least at resting height above it while the approach carries the head
+/// forward. The plane's rise under the head's own advance is part of the
+/// floor's rate; without it the floor lagged `v_p` times the rise behind
+/// the plane, and the head went 0.28 mm into it.
+#[test]
+fn the_overhang_floor_keeps_up_with_the_head_advancing_over_a_rising_lower_plane() {
+    let family = Family::from_file(&root().join("families/paper_down.toml"), &root()).unwrap();
+    let case = Case {
+        height: -0.0313,
+        roll: 0.1498,
+        pitch: -0.0655,
+        edge_yaw: 0.0095,
+        distance: 1.400,
+        heading: -0.0084,
+    };
+    let sc = family.scenario(0, &case, &root()).unwrap();
+    let result = run(&sc, RunOptions::default()).unwrap();
+    let t = sc.setup.terrain;
+    let front = FrontPlane::new(t.p_front, t.theta_front);
+    let r_w = sc.setup.geometry.wheel_radius;
+    let over: Vec<f64> = result
+        .rows
+        .iter()
+        .filter(|r| r.status.phase == Phase::Approach)
+        .map(|r| Vector3::from(r.measurement.head_position))
+        .filter(|p| front.x_of(p) >= 0.0)
+        .map(|p| front.height_of(&p) - r_w)
+        .collect();
+    let lowest = over.iter().copied().fold(f64::INFINITY, f64::min);
+    assert!(over.len() > 100, "the head never overhung the lower plane");
+    assert!(
+        lowest >= 0.0,
+        "the head {:.3} mm into the lower plane",
+        -lowest * 1e3
+    );
 }
 
 /// A 7.8 cm step down for the seven-wheel robot (run 76 of

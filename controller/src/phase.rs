@@ -136,7 +136,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         let w_hd_dot = point.per_metre.map(|r| r * v_p);
         let mut cmd = self.flat_law(model.rear, point.pose, w_hd_dot, Phase::Approach)?;
         if crate::approach::is_step_down(&model.front) {
-            self.overhang_floor(w_h, &mut cmd)?;
+            self.overhang_floor(w_h, w_hd_dot, &mut cmd)?;
         }
         let next = Approach {
             path: Some((path, t0, planned)),
@@ -191,9 +191,18 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
     /// Wheel 1's height over the front plane is `d_1` of `r_h`, with its
     /// generated gradient (the first row of `J_h`, wheel `n_h` fixed). The
     /// head's changes at `n_f . d p`: the generated `j_z` gives `d z / d psi`,
-    /// and the horizontal part of `d p` is of the order of the pitch angles,
-    /// so its rate is taken as `n_f,z j_z psi_dot`.
-    fn overhang_floor(&mut self, w_h: [f64; 3], cmd: &mut Command<NJ>) -> Result<(), ControlError> {
+    /// and the horizontal part of `d p` the joints make is of the order of
+    /// the pitch angles, so their rate is taken as `n_f,z j_z psi_dot`. The
+    /// head's own advance along the path (`v` of the flat-plane law, which
+    /// carries the front part with it) adds `n_f,x v_x + n_f,y v_y` to both:
+    /// over a lower plane that rises away from the edge the floor would
+    /// otherwise lag behind it by `v_p` times the rise over `k_c`.
+    fn overhang_floor(
+        &mut self,
+        w_h: [f64; 3],
+        w_hd_dot: [f64; 3],
+        cmd: &mut Command<NJ>,
+    ) -> Result<(), ControlError> {
         let (model, m) = (self.model, self.m);
         let head = nalgebra::Vector3::from(m.head_position);
         if model.front.x_of(&head) < 0.0 {
@@ -206,7 +215,10 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         let s = model.state([0.0; 3], m.psi, w_r, None);
         model.robot.evaluate_head(&s, &mut self.ws.head);
         let hb = &self.ws.head;
-        let n_z = model.front.normal().z;
+        let n_f = model.front.normal();
+        let n_z = n_f.z;
+        let v = model.head_velocity(w_h, cmd.status.w_hd, w_hd_dot);
+        let advance = n_f.x * v[0] + n_f.y * v[1];
         // Wheel 1 is l_1 + l_2 behind the head: on the run-in the front part
         // is straight, so along the head link's axis is near enough to tell
         // the plane under it.
@@ -218,7 +230,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         // a height now, its gradient over joints 1 .. 2 n_h, the pitch joint that lifts it
         let mut lift =
             |h: f64, grad: &dyn Fn(usize) -> f64, joint: usize, psi_dot: &mut [f64; NJ]| {
-                let rate: f64 = (0..2 * n_h).map(|k| grad(k) * psi_dot[k]).sum();
+                let rate: f64 = advance + (0..2 * n_h).map(|k| grad(k) * psi_dot[k]).sum::<f64>();
                 let gain = grad(joint);
                 if h + rate * p.dt >= floor || gain.abs() < 1e-9 {
                     return;
