@@ -29,7 +29,10 @@ const GIVE_ANGLE: f64 = 0.3 * std::f64::consts::PI / 180.0;
 /// bars: the robot waits for an estimate before its head adaptive motion,
 /// so without one it drives on over the edge it has seen; near the edge the
 /// best estimate at hand does better than none (the later ones refine it).
-const NEAR_EDGE: f64 = 0.3;
+/// Only near it: farther out the looser estimate comes before the one the
+/// bars would have given a little later, and the approach steers for it
+/// (docs/sensing.md has what was measured).
+const NEAR_EDGE: f64 = 0.2;
 const NEAR_EDGE_SCALE: f64 = 3.0;
 
 /// The estimator of a sensor, the terrain the robot was told, and the

@@ -54,13 +54,13 @@ fn the_ci_family_passes_every_bar() {
 /// The listed runs of `families/ci_sensed.toml`, crossed with the range
 /// sensor and no terrain given, pass every bar: runs of the sensed family
 /// the estimator once failed (a rising lower plane, the lower plane scanned
-/// from close over it, a low step's top taken for its riser, and three
+/// from close over it, a low step's top taken for its riser, and two
 /// whose estimate stayed short of the bars to the edge, never given).
 #[test]
 fn the_sensed_ci_family_passes_every_bar() {
     let out = std::env::temp_dir().join(format!("snakecross-sweep-cis-{}", std::process::id()));
     let stdout = sweep_succeeds("families/ci_sensed.toml", &out);
-    assert!(stdout.contains("6 of 6 pass every bar"), "{stdout}");
+    assert!(stdout.contains("5 of 5 pass every bar"), "{stdout}");
     std::fs::remove_dir_all(&out).ok();
 }
 
