@@ -42,6 +42,9 @@ pub struct Estimating {
     estimator: TerrainEstimator,
     told: Terrain,
     in_use: Option<Terrain>,
+    /// The last estimate given: the one in use moves toward it each cycle
+    /// until it arrives, whether or not the next estimate meets the bars.
+    target: Option<Terrain>,
     latest: Option<Estimate>,
     /// What the estimate in use rests on.
     in_use_seen: Option<Seen>,
@@ -65,6 +68,7 @@ impl Estimating {
             config: config.clone(),
             told,
             in_use: None,
+            target: None,
             latest: None,
             in_use_seen: None,
             scans_closed: false,
@@ -156,7 +160,13 @@ impl Estimating {
     /// Estimate now (seen from the head at `head`); the terrain to give the
     /// controller if it changed. The estimate's `p_front` stays where the
     /// one in use has it along the edge, so the front plane's axes do not
-    /// slide along it as the head moves.
+    /// slide along it as the head moves. An estimate that meets the bars
+    /// becomes the target, and the one in use moves toward it by at most
+    /// 2 mm and 0.2° (`MAX_MOVE`, `MAX_TURN`) a cycle, every cycle until it arrives:
+    /// the bars are met only now and then, and a first estimate far off
+    /// (a lower plane that rises through the rear plane's height, seen
+    /// from afar as a riser's top) must not stay in use because the good
+    /// ones came one cycle at a time.
     pub fn update(&mut self, head: [f64; 2]) -> Option<Terrain> {
         let near = self.in_use.map_or(head, |t| [t.p_front[0], t.p_front[1]]);
         self.latest = self.estimator.estimate(near);
@@ -164,14 +174,24 @@ impl Estimating {
             (None, Some(e)) if edge_ahead(&e.terrain, head) < NEAR_EDGE => NEAR_EDGE_SCALE,
             _ => 1.0,
         };
-        let e = self.latest.filter(|e| good_enough(e, scale))?;
+        // a riser and its top alone leave the front plane's tilt unobserved:
+        // they do not replace an estimate that observed it
+        let tilt_seen = matches!(self.in_use_seen, Some(Seen::StepUp | Seen::StepDown));
+        let given = self
+            .latest
+            .filter(|e| good_enough(e, scale) && !(tilt_seen && e.seen == Seen::RiserTop));
+        if let Some(e) = given {
+            self.target = Some(e.terrain);
+            self.in_use_seen = Some(e.seen);
+        }
+        let target = self.target?;
         let next = match self.in_use {
-            Some(old) => toward(&old, &e.terrain),
-            None => e.terrain,
+            Some(old) if given.is_none() && old == target => return None,
+            Some(old) => toward(&old, &target),
+            None => target,
         };
         next.check().ok()?;
         self.in_use = Some(next);
-        self.in_use_seen = Some(e.seen);
         Some(next)
     }
 }
@@ -216,6 +236,9 @@ fn toward(from: &Terrain, to: &Terrain) -> Terrain {
     };
     let q_old = nearest_on_edge(&a, &b.origin);
     let step = b.origin - q_old;
+    if angle <= MAX_TURN && step.norm() <= MAX_MOVE {
+        return *to;
+    }
     let p = q_old + step * (MAX_MOVE / step.norm().max(MAX_MOVE));
     let r: Matrix3<f64> = q.to_rotation_matrix().into_inner();
     let (roll, pitch, yaw) = Rotation3::from_matrix_unchecked(r).euler_angles();

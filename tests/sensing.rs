@@ -9,9 +9,9 @@ use nalgebra::{Matrix3, Vector3};
 use snakecross::estimating::Estimating;
 use snakecross::sensor::SensorConfig;
 use snakecross::sim::range_sensor::RangeSensor;
-use snakecross::sim::run::{RunOptions, run};
+use snakecross::sim::run::{RunOptions, RunResult, run};
 use snakecross::sim::scenario::Scenario;
-use snakecross::sim::sensing::{EstimateError, error_of};
+use snakecross::sim::sensing::{EstimateError, EstimateRow, error_of};
 use snakecross::sim::sweep::{Case, Family};
 use snakecross::sim::verdict::judge;
 use std::path::PathBuf;
@@ -447,18 +447,28 @@ fn a_lower_plane_rising_through_the_rear_planes_height_keeps_its_tilt() {
     );
 }
 
-/// The largest yaw error of the terrain given to the controller over a
-/// family run of `families/paper_sensed.toml` on `case`'s terrain and start.
-fn worst_yaw_given(case: Case) -> f64 {
+/// A family run of `families/paper_sensed.toml` on `case`'s terrain and
+/// start, its outputs in a temporary folder named for `tag`.
+fn family_run(case: &Case, tag: &str) -> RunResult {
     let family = Family::from_file(&root().join("families/paper_sensed.toml"), &root()).unwrap();
-    let mut sc = family.scenario(0, &case, &root()).unwrap();
-    sc.output = std::env::temp_dir().join(format!(
-        "snakecross-sensing-{}-{}",
-        std::process::id(),
-        case.height
-    ));
-    let result = run(&sc, RunOptions::default()).unwrap();
+    let mut sc = family.scenario(0, case, &root()).unwrap();
+    sc.output = std::env::temp_dir().join(format!("snakecross-{tag}-{}", std::process::id()));
+    run(&sc, RunOptions::default()).unwrap()
+}
+
+/// The first estimate given to the controller in `result`.
+fn first_given(result: &RunResult) -> &EstimateRow {
     result
+        .estimates
+        .iter()
+        .find(|r| r.given)
+        .expect("an estimate given")
+}
+
+/// The largest yaw error of the terrain given to the controller over a
+/// family run on `case`'s terrain and start.
+fn worst_yaw_given(case: Case) -> f64 {
+    family_run(&case, &format!("sensing-{}", case.height))
         .estimates
         .iter()
         .filter(|r| r.given)
@@ -513,15 +523,8 @@ fn an_estimate_short_of_the_bars_is_given_once_its_edge_is_near() {
         distance: 0.966,
         heading: -0.2579,
     };
-    let family = Family::from_file(&root().join("families/paper_sensed.toml"), &root()).unwrap();
-    let mut sc = family.scenario(0, &case, &root()).unwrap();
-    sc.output = std::env::temp_dir().join(format!("snakecross-near-{}", std::process::id()));
-    let result = run(&sc, RunOptions::default()).unwrap();
-    let first = result
-        .estimates
-        .iter()
-        .find(|r| r.given)
-        .expect("an estimate given");
+    let result = family_run(&case, "near");
+    let first = first_given(&result);
     let (_, _, sigma) = first.latest.expect("the estimate given");
     let bar = 0.3f64.to_radians();
     assert!(sigma.yaw > bar && sigma.yaw <= 3.0 * bar, "{sigma:?}");
@@ -533,5 +536,40 @@ fn an_estimate_short_of_the_bars_is_given_once_its_edge_is_near() {
             .iter()
             .any(|r| r.status.phase == Phase::HeadAdaptive),
         "no head adaptive motion"
+    );
+}
+
+#[test]
+fn a_first_estimate_far_off_gives_way_to_the_good_ones_before_the_head_adaptive_motion() {
+    // family run 117: 5 cm down, the lower plane pitched to rise 12.5 cm per
+    // metre away from the edge. From 1.25 m away its far part, above the
+    // rear plane, reads as a riser's top: that first estimate, given at 15 s,
+    // is 86 mm and 18 deg off. The good step-down estimates meet the bars
+    // only now and then; the one in use must still reach them.
+    let case = Case {
+        height: -0.0505,
+        roll: 0.0460,
+        pitch: -0.1254,
+        edge_yaw: 0.0240,
+        distance: 1.256,
+        heading: -0.0913,
+    };
+    let result = family_run(&case, "far");
+    let first = first_given(&result);
+    assert!(
+        first.in_use_error.height.abs() > 0.03,
+        "{:?}",
+        first.in_use_error
+    );
+    let at_start = result
+        .estimates
+        .iter()
+        .find(|r| r.phase == Phase::HeadAdaptive)
+        .expect("a head adaptive motion");
+    let err = at_start.in_use_error;
+    let bar = 0.3f64.to_radians();
+    assert!(
+        err.height.abs() < 0.003 && err.edge < 0.003 && err.tilt < bar && err.yaw.abs() < bar,
+        "{err:?}"
     );
 }
