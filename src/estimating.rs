@@ -167,9 +167,17 @@ impl Estimating {
     /// (a lower plane that rises through the rear plane's height, seen
     /// from afar as a riser's top) must not stay in use because the good
     /// ones came one cycle at a time.
+    ///
+    /// While a riser's top is in use (its tilt across the edge unobserved)
+    /// and the front plane gives no step where `p_front` lies, the estimate
+    /// is taken again under the head: on a rolled edge the riser seen may
+    /// meet the front plane below the rear plane farther along the edge.
     pub fn update(&mut self, head: [f64; 2]) -> Option<Terrain> {
         let near = self.in_use.map_or(head, |t| [t.p_front[0], t.p_front[1]]);
         self.latest = self.estimator.estimate(near);
+        if self.latest.is_none() && self.in_use_seen == Some(Seen::RiserTop) && near != head {
+            self.latest = self.estimator.estimate(head);
+        }
         let scale = match (self.in_use, &self.latest) {
             (None, Some(e)) if edge_ahead(&e.terrain, head) < NEAR_EDGE => NEAR_EDGE_SCALE,
             _ => 1.0,

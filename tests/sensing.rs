@@ -573,3 +573,39 @@ fn a_first_estimate_far_off_gives_way_to_the_good_ones_before_the_head_adaptive_
         "{err:?}"
     );
 }
+
+#[test]
+fn a_risers_top_gives_way_to_the_front_plane_seen_under_the_head() {
+    // family run 179: 3.9 cm down, rolled -0.127 and pitched 0.088, met 16
+    // deg off the edge's normal. Where the robot first sees the edge the
+    // lower plane has risen above the rear plane: a riser and its top are
+    // given, the front plane's tilt across the edge taken as zero (5.1 deg
+    // off). The front plane, seen later, meets that riser below the rear
+    // plane at `p_front` (0.65 m along the edge, where the first estimate
+    // was given): no step there, and nothing was given until the head
+    // adaptive motion. Under the head it is the step up the robot meets.
+    // The drawn case itself: rounded to the table's four decimals, the
+    // front plane is not seen to make a step under the head either before
+    // the head adaptive motion (docs/sensing.md).
+    let family = Family::from_file(&root().join("families/paper_sensed.toml"), &root()).unwrap();
+    let result = family_run(&family.cases[178], "top");
+    let first = first_given(&result);
+    assert!(
+        matches!(first.latest, Some((Seen::RiserTop, _, _))),
+        "{:?}",
+        first.latest
+    );
+    let bar = 0.3f64.to_radians();
+    assert!(
+        first.in_use_error.tilt > 10.0 * bar,
+        "{:?}",
+        first.in_use_error
+    );
+    let at_start = result
+        .estimates
+        .iter()
+        .find(|r| r.phase == Phase::HeadAdaptive)
+        .expect("a head adaptive motion");
+    let err = at_start.in_use_error;
+    assert!(err.tilt < bar && err.height.abs() < 0.003, "{err:?}");
+}
