@@ -465,6 +465,16 @@ fn first_given(result: &RunResult) -> &EstimateRow {
         .expect("an estimate given")
 }
 
+/// The error of the terrain in use at the head adaptive motion's start.
+fn error_at_head_adaptive_start(result: &RunResult) -> EstimateError {
+    result
+        .estimates
+        .iter()
+        .find(|r| r.phase == Phase::HeadAdaptive)
+        .expect("a head adaptive motion")
+        .in_use_error
+}
+
 /// The largest yaw error of the terrain given to the controller over a
 /// family run on `case`'s terrain and start.
 fn worst_yaw_given(case: Case) -> f64 {
@@ -561,12 +571,7 @@ fn a_first_estimate_far_off_gives_way_to_the_good_ones_before_the_head_adaptive_
         "{:?}",
         first.in_use_error
     );
-    let at_start = result
-        .estimates
-        .iter()
-        .find(|r| r.phase == Phase::HeadAdaptive)
-        .expect("a head adaptive motion");
-    let err = at_start.in_use_error;
+    let err = error_at_head_adaptive_start(&result);
     let bar = 0.3f64.to_radians();
     assert!(
         err.height.abs() < 0.003 && err.edge < 0.003 && err.tilt < bar && err.yaw.abs() < bar,
@@ -601,11 +606,6 @@ fn a_risers_top_gives_way_to_the_front_plane_seen_under_the_head() {
         "{:?}",
         first.in_use_error
     );
-    let at_start = result
-        .estimates
-        .iter()
-        .find(|r| r.phase == Phase::HeadAdaptive)
-        .expect("a head adaptive motion");
-    let err = at_start.in_use_error;
+    let err = error_at_head_adaptive_start(&result);
     assert!(err.tilt < bar && err.height.abs() < 0.003, "{err:?}");
 }
