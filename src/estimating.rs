@@ -46,7 +46,7 @@ pub struct Estimating {
     /// until it arrives, whether or not the next estimate meets the bars.
     target: Option<Terrain>,
     latest: Option<Estimate>,
-    /// What the estimate in use rests on.
+    /// What the last estimate given (the target) rests on.
     in_use_seen: Option<Seen>,
     /// Scans are no longer read (see [`Estimating::add_contacts`]).
     scans_closed: bool,
