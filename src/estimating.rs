@@ -42,12 +42,11 @@ pub struct Estimating {
     estimator: TerrainEstimator,
     told: Terrain,
     in_use: Option<Terrain>,
-    /// The last estimate given: the one in use moves toward it each cycle
-    /// until it arrives, whether or not the next estimate meets the bars.
-    target: Option<Terrain>,
+    /// The last estimate given and what it rests on: the one in use moves
+    /// toward it each cycle until it arrives, whether or not the next
+    /// estimate meets the bars.
+    target: Option<(Terrain, Seen)>,
     latest: Option<Estimate>,
-    /// What the last estimate given (the target) rests on.
-    in_use_seen: Option<Seen>,
     /// Scans are no longer read (see [`Estimating::add_contacts`]).
     scans_closed: bool,
     /// One fan's rays, sized once.
@@ -70,7 +69,6 @@ impl Estimating {
             in_use: None,
             target: None,
             latest: None,
-            in_use_seen: None,
             scans_closed: false,
             scan: Vec::with_capacity(config.max_rays()),
         }
@@ -83,6 +81,11 @@ impl Estimating {
     /// The terrain the controller uses: the last estimate given, or the told one.
     pub fn in_use(&self) -> Terrain {
         self.in_use.unwrap_or(self.told)
+    }
+
+    /// What the last estimate given rests on.
+    fn target_seen(&self) -> Option<Seen> {
+        self.target.map(|(_, seen)| seen)
     }
 
     /// The last estimate, given or not.
@@ -138,7 +141,7 @@ impl Estimating {
         if status.phase != Phase::Approach {
             // the head is over the edge: the edge as measured on the way to it
             self.estimator.freeze_edge();
-            self.scans_closed |= self.in_use_seen == Some(Seen::StepDown);
+            self.scans_closed |= self.target_seen() == Some(Seen::StepDown);
         }
         let on_front = |k: usize| match status.phase {
             Phase::OnFront => true,
@@ -175,7 +178,7 @@ impl Estimating {
     pub fn update(&mut self, head: [f64; 2]) -> Option<Terrain> {
         let near = self.in_use.map_or(head, |t| [t.p_front[0], t.p_front[1]]);
         self.latest = self.estimator.estimate(near);
-        if self.latest.is_none() && self.in_use_seen == Some(Seen::RiserTop) && near != head {
+        if self.latest.is_none() && self.target_seen() == Some(Seen::RiserTop) && near != head {
             self.latest = self.estimator.estimate(head);
         }
         let scale = match (self.in_use, &self.latest) {
@@ -184,15 +187,14 @@ impl Estimating {
         };
         // a riser and its top alone leave the front plane's tilt unobserved:
         // they do not replace an estimate that observed it
-        let tilt_seen = matches!(self.in_use_seen, Some(Seen::StepUp | Seen::StepDown));
+        let tilt_seen = matches!(self.target_seen(), Some(Seen::StepUp | Seen::StepDown));
         let given = self
             .latest
             .filter(|e| good_enough(e, scale) && !(tilt_seen && e.seen == Seen::RiserTop));
         if let Some(e) = given {
-            self.target = Some(e.terrain);
-            self.in_use_seen = Some(e.seen);
+            self.target = Some((e.terrain, e.seen));
         }
-        let target = self.target?;
+        let (target, _) = self.target?;
         let next = match self.in_use {
             Some(old) if given.is_none() && old == target => return None,
             Some(old) => toward(&old, &target),
