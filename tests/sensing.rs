@@ -609,3 +609,50 @@ fn a_risers_top_gives_way_to_the_front_plane_seen_under_the_head() {
     let err = error_at_head_adaptive_start(&result);
     assert!(err.tilt < bar && err.height.abs() < 0.003, "{err:?}");
 }
+
+#[test]
+fn a_lower_plane_flush_with_the_rear_one_under_the_head_is_taken_where_it_drops() {
+    // a lower plane rolled 0.12 rad whose edge, yawed 0.3 rad, meets the rear
+    // plane's height straight ahead of the head: there the step is neither up
+    // nor down. The estimate puts p_front along the edge where the lower
+    // plane lies twice the estimator's tolerance below the rear plane.
+    let sensor = sensor_of("step_down_sensed");
+    let truth = FrontPlane::new([1.0, 0.0, 0.0], [-0.12, 0.0, 0.3]);
+    let (est, head) = estimate_along(&sensor, &truth, approach(1.0, 0.2, 0.05));
+    let est = est.expect("an estimate");
+    assert_eq!(est.seen, Seen::StepDown);
+    let tol = 3.0 * sensor.range_noise + 0.002;
+    let p = Vector3::from(est.terrain.p_front);
+    assert!((p.z + 2.0 * tol).abs() < 0.003, "{p:?}");
+    // on the true edge, within half a metre of the head's way
+    assert!(truth.edge_distance(&p).abs() < 0.003, "{p:?}");
+    assert!((p.y - head.y).abs() < 0.5, "{p:?}");
+    let e = error_of(&est.terrain, &truth, &head);
+    assert!(e.height.abs() < 0.003, "{e:?}");
+}
+
+#[test]
+fn a_rolled_step_down_flush_where_the_robot_meets_it_is_given_before_the_head_adaptive_motion() {
+    // family run 119: 4.6 cm down at the family's `p_front`, rolled -0.120
+    // and its edge yawed 0.299, met 7 deg off the normal. Under the head the
+    // lower plane is within 1.5 cm of the rear plane's height, and nothing
+    // was given until the robot had driven over the edge (first at 165.5 s,
+    // the head adaptive motion never reached). Taken where it drops, the
+    // step down is given in the approach and the robot crosses.
+    let family = Family::from_file(&root().join("families/paper_sensed.toml"), &root()).unwrap();
+    let result = family_run(&family.cases[118], "flush");
+    let first = first_given(&result);
+    assert_eq!(first.phase, Phase::Approach);
+    assert!(
+        matches!(first.latest, Some((Seen::StepDown, _, _))),
+        "{:?}",
+        first.latest
+    );
+    let m = &result.metrics;
+    assert!(
+        m.reached_front_at.is_some() && m.all_on_front_at_end,
+        "{}",
+        result.ended
+    );
+    assert!(m.min_clearance >= -0.001, "{} mm", m.min_clearance * 1e3);
+}
