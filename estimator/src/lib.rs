@@ -746,20 +746,15 @@ impl TerrainEstimator {
         };
         let front = self.refit_beyond_edge(&front, &edge, &near3)?;
         let (point, dir) = edge_line(&front, &edge.plane(), &near3)?;
-        let (point, seen, edge_points) = match edge {
-            EdgePlane::Riser(r) if point.z > tol => (point, Seen::StepUp, r.inliers),
-            EdgePlane::RearEnd(e) if point.z < -tol => (point, Seen::StepDown, e.line.inliers),
-            EdgePlane::RearEnd(e) if point.z > tol => (point, Seen::StepUp, e.line.inliers),
-            EdgePlane::RearEnd(e) => (
-                where_it_drops(&point, &dir, tol)?,
-                Seen::StepDown,
-                e.line.inliers,
-            ),
-            _ => return None,
-        };
         let terrain = terrain_of(&front.normal, &dir, &point, &(front.point - point))?;
         let height = front.offset_sigma(noise, &point);
         let tilt = Some(front.tilt_sigma(noise));
+        let (seen, edge_points) = match edge {
+            EdgePlane::Riser(r) if point.z > tol => (Seen::StepUp, r.inliers),
+            EdgePlane::RearEnd(e) if point.z < -tol => (Seen::StepDown, e.line.inliers),
+            EdgePlane::RearEnd(e) if point.z > tol => (Seen::StepUp, e.line.inliers),
+            _ => return None,
+        };
         let (edge_sigma, yaw) = edge.sigmas(noise, &point);
         Some(Estimate {
             terrain,
@@ -1052,25 +1047,6 @@ fn edge_line(
     Some((a.lu().solve(&b)?, dir))
 }
 
-/// How far along a rolled edge [`where_it_drops`] may move `p_front` \[m\].
-const DROP_WITHIN: f64 = 0.5;
-
-/// The point of the edge through `point` along `dir` where the front plane
-/// lies twice `tol` below the rear plane, if that is within [`DROP_WITHIN`]
-/// of `point`: where the rear plane ends at a front plane within `tol` of
-/// its height (a lower plane rolled so that it rises through the rear
-/// plane's height along the edge), the step under the head is neither up
-/// nor down; a little along the edge it is a step down, and `p_front` there
-/// tells the controller which step it meets (twice `tol`, so the estimates
-/// taken again there stay on that side).
-fn where_it_drops(point: &Vector3<f64>, dir: &Vector3<f64>, tol: f64) -> Option<Vector3<f64>> {
-    if dir.z.abs() < 1e-6 {
-        return None;
-    }
-    let s = (-2.0 * tol - point.z) / dir.z;
-    (s.abs() <= DROP_WITHIN).then(|| point + dir * s)
-}
-
 /// The terrain whose front plane has the (upward) `normal`, whose edge runs
 /// along `dir` through `point`, the front plane lying toward `ahead` of it:
 /// `R_f = [y_f x n_f, y_f, n_f]` in `Rz(yaw) Ry(pitch) Rx(roll)` angles (1).
@@ -1095,26 +1071,4 @@ fn terrain_of(
         theta_front: [roll, pitch, yaw],
     };
     terrain.check().is_ok().then_some(terrain)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_flush_edge_drops_twice_the_tolerance_a_little_along_it_or_not_at_all() {
-        let tol = 0.017;
-        // falling 0.1 per metre along the edge: 34 mm below at 0.34 m
-        let dir = Vector3::new(0.0, 1.0, -0.1).normalize();
-        let p = where_it_drops(&Vector3::zeros(), &dir, tol).expect("within reach");
-        assert!((p.z + 2.0 * tol).abs() < 1e-12, "{p:?}");
-        assert!((p.y - 0.34).abs() < 1e-12, "{p:?}");
-        // rising the other way: the same point, found backward
-        let q = where_it_drops(&Vector3::zeros(), &-dir, tol).expect("within reach");
-        assert!((q - p).norm() < 1e-12, "{q:?}");
-        // too shallow a roll to drop within half a metre, and a level edge
-        let shallow = Vector3::new(0.0, 1.0, -0.05).normalize();
-        assert!(where_it_drops(&Vector3::zeros(), &shallow, tol).is_none());
-        assert!(where_it_drops(&Vector3::zeros(), &Vector3::y(), tol).is_none());
-    }
 }
