@@ -129,7 +129,7 @@ fn control_step<R: RobotKinematics<N, NJ, MC>>(
     robot: R,
     sc: &Scenario,
     rows: &[Row],
-    i_fe: usize,
+    interval: impl Fn(&Row) -> bool,
 ) {
     // replay the run up to the middle of the crossing, then time the cycles after it
     let terrain = Terrain {
@@ -137,19 +137,15 @@ fn control_step<R: RobotKinematics<N, NJ, MC>>(
         theta_front: sc.setup.terrain.theta_front,
     };
     let mut ctl = Controller::<&R, N, NJ, MC>::new(&robot, sc.setup.params, terrain).unwrap();
-    // two seconds into the straddle interval with this i_fe, well away from a switch
-    let start = rows
-        .iter()
-        .position(|r| r.status.phase == controller::Phase::Straddle && r.status.i_fe == i_fe)
-        .unwrap()
-        + 10;
+    // ten cycles into the interval, well away from a switch
+    let start = rows.iter().position(interval).unwrap() + 10;
     for r in &rows[..start] {
         ctl.step(&measurement(r)).unwrap();
     }
     let next: Vec<Measurement<NJ>> = rows[start..start + 8].iter().map(measurement).collect();
     // Each timed step starts from the controller as it was at `start` (a copy
     // made outside the timing) and takes one of the eight measurements after
-    // it: every call runs the full straddle law (no switch happens in them),
+    // it: every call runs the interval's full law (no switch happens in them),
     // and time never goes back for the controller.
     let mut k = 0;
     c.bench_function(&format!("control step/{name}"), |b| {
@@ -169,14 +165,14 @@ fn benches(c: &mut Criterion) {
     bundle_benches(c, &sc, &rows);
     head_benches(c, &sc, &rows);
     let g = generated::paper::geometry();
-    control_step(c, "generated", Paper::new(), &sc, &rows, 3);
+    control_step(c, "generated", Paper::new(), &sc, &rows, straddling(3));
     control_step(
         c,
         "num-dual",
         ModelRobot::new(g.clone(), ForwardAd),
         &sc,
         &rows,
-        3,
+        straddling(3),
     );
     control_step(
         c,
@@ -184,12 +180,19 @@ fn benches(c: &mut Criterion) {
         ModelRobot::new(g, FiniteDifference::CENTRAL),
         &sc,
         &rows,
-        3,
+        straddling(3),
     );
     // while wheel 1 is cantilevered (i_fe = 1), without and with the noise
     // counter-measures (the head height feedback evaluates the kinematics
     // four more times a cycle there)
-    control_step(c, "generated, i_fe = 1", Paper::new(), &sc, &rows, 1);
+    control_step(
+        c,
+        "generated, i_fe = 1",
+        Paper::new(),
+        &sc,
+        &rows,
+        straddling(1),
+    );
     let mut guarded = sc.clone();
     guarded.setup.params = guarded.setup.params.with_noise_counter_measures();
     let guarded_rows = run(&guarded, RunOptions::default()).unwrap().rows;
@@ -199,8 +202,23 @@ fn benches(c: &mut Criterion) {
         Paper::new(),
         &guarded,
         &guarded_rows,
-        1,
+        straddling(1),
     );
+    // the head adaptive motion: its support from wheel n_h, and the null-space
+    // term that uses it
+    control_step(
+        c,
+        "generated, head adaptive",
+        Paper::new(),
+        &sc,
+        &rows,
+        |r| r.status.phase == controller::Phase::HeadAdaptive,
+    );
+}
+
+/// The cycles straddling with front-end wheel `i_fe`.
+fn straddling(i_fe: usize) -> impl Fn(&Row) -> bool {
+    move |r| r.status.phase == controller::Phase::Straddle && r.status.i_fe == i_fe
 }
 
 criterion_group!(kinematics_benches, benches);

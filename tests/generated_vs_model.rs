@@ -66,20 +66,26 @@ fn largest_error<const N: usize, const NJ: usize, const MC: usize>(
             }
         }
     }
-    // statics
+    // statics, from the head and from the rear
     let (mut sg, mut sw) = (Statics::<N, NJ>::default(), Statics::<N, NJ>::default());
-    for _ in 0..states / all_configs(&g).len().max(1) + 1 {
-        let s = random_state::<NJ>(&mut rng, &g);
-        robot.evaluate_statics(&s, &mut sg);
-        reference.evaluate_statics(&s, &mut sw);
+    let mut compare = |what: &str, sg: &Statics<N, NJ>, sw: &Statics<N, NJ>| {
         for ((name, i, j, a), (.., b)) in sg.values().into_iter().zip(sw.values()) {
             let e = scaled_error(a, b);
             worst = worst.max(e);
             assert!(
                 e < if states < 1000 { 2e-6 } else { 1e-12 },
-                "statics {name}[({i}, {j})]: generated {a}, reference {b}"
+                "{what} {name}[({i}, {j})]: generated {a}, reference {b}"
             );
         }
+    };
+    for _ in 0..states / all_configs(&g).len().max(1) + 1 {
+        let s = random_state::<NJ>(&mut rng, &g);
+        robot.evaluate_statics(&s, &mut sg);
+        reference.evaluate_statics(&s, &mut sw);
+        compare("statics", &sg, &sw);
+        robot.evaluate_statics_from_rear(&s, &mut sg);
+        reference.evaluate_statics_from_rear(&s, &mut sw);
+        compare("statics from the rear", &sg, &sw);
     }
     worst
 }
@@ -161,20 +167,12 @@ fn statics_of_a_straight_robot_match_a_hand_derivation() {
         plane.rotation.column(2).into_owned(),
     );
     let head = plane.point(0.3, -0.1, g.wheel_radius);
-    // distance of each joint (rear end of link j) behind the head
-    let ends: Vec<f64> = std::iter::once(0.0)
-        .chain(g.link_lengths.iter().scan(0.0, |s, l| {
-            *s += l;
-            Some(*s)
-        }))
-        .collect();
-    // masses along the line: link j at its midpoint, pair k at the rear end of link 2k
-    let mut parts: Vec<(f64, f64)> = (0..g.link_lengths.len())
-        .map(|j| (g.link_masses[j], 0.5 * (ends[j] + ends[j + 1])))
-        .collect();
-    parts.extend((1..=g.wheels).map(|k| (2.0 * g.wheel_mass, ends[2 * k])));
-    let total: f64 = parts.iter().map(|p| p.0).sum();
-    let along = parts.iter().map(|(m, s)| m * s).sum::<f64>() / total;
+    let StraightLine {
+        ends,
+        parts,
+        total,
+        along,
+    } = StraightLine::of(&g);
     let com = head + x * along;
     assert!((st.com - com).norm() < 1e-12, "{} vs {com}", st.com);
     for (j, &at) in ends.iter().enumerate().take(14).skip(1) {
@@ -192,4 +190,83 @@ fn statics_of_a_straight_robot_match_a_hand_derivation() {
     // moving the head along the plane moves the centre of mass with it
     assert!((st.com_w_h.column(0) - x).norm() < 1e-12);
     assert!((st.com_w_h.column(1) - y).norm() < 1e-12);
+}
+
+/// The statics from the rear against a hand derivation: a straight robot
+/// whose wheel `n_h` rests at `w_r` on the rear plane lies along the
+/// horizontal `e = [cos theta_r, sin theta_r, 0]` at height `r_w`, the head
+/// ahead of that wheel by the links before it; the centre of mass is the
+/// mass-weighted mean along that line, and moving `w_r` moves it along.
+#[test]
+fn statics_from_the_rear_of_a_straight_robot_match_a_hand_derivation() {
+    let g = generated::n7_unequal::geometry();
+    let robot = N7Unequal::new();
+    let mut st = Statics::<7, 13>::default();
+    let (x_r, y_r, theta_r) = (0.4, -0.2, 0.3);
+    let state = kinematics::State::<13> {
+        w_h: [0.0; 3],
+        psi: [0.0; 13],
+        p_front: [0.5, 0.0, 0.08],
+        theta_front: [0.1, -0.05, 0.2],
+        redundancy: kinematics::Redundancy {
+            d_d: 0.2,
+            d_r: 0.2,
+            g1: 0.7,
+            g2: 0.3,
+        },
+        w_r: [x_r, y_r, theta_r],
+    };
+    robot.evaluate_statics_from_rear(&state, &mut st);
+    let e = nalgebra::Vector3::new(f64::cos(theta_r), f64::sin(theta_r), 0.0);
+    let wheel = nalgebra::Vector3::new(x_r, y_r, g.wheel_radius);
+    let StraightLine { ends, along, .. } = StraightLine::of(&g);
+    let head = wheel - e * ends[2 * g.head_adaptive_wheels];
+    assert!((st.com - (head + e * along)).norm() < 1e-12, "{}", st.com);
+    for k in 1..=g.wheels {
+        let want = head + e * ends[2 * k];
+        let got = st.wheels.column(k - 1).into_owned();
+        assert!((got - want).norm() < 1e-12, "wheel {k}: {got} vs {want}");
+        // every axle horizontal, to the left of the heading -e
+        let left = nalgebra::Vector3::new(e.y, -e.x, 0.0);
+        assert!((st.axles.column(k - 1) - left).norm() < 1e-12, "axle {k}");
+    }
+    assert!((st.com_w_h.column(0) - nalgebra::Vector3::x()).norm() < 1e-12);
+    assert!((st.com_w_h.column(1) - nalgebra::Vector3::y()).norm() < 1e-12);
+    // turning w_r's attitude swings the centre of mass about wheel n_h
+    let swing = nalgebra::Vector3::z().cross(&(e * (along - ends[2 * g.head_adaptive_wheels])));
+    assert!((st.com_w_h.column(2) - swing).norm() < 1e-12);
+}
+
+/// A straight robot's masses along its centre line, measured from the head.
+struct StraightLine {
+    /// Distance of each joint (the rear end of link `j`) behind the head.
+    ends: Vec<f64>,
+    /// `(mass, distance)`: link `j` at its midpoint, pair `k` at the rear end of link `2k`.
+    parts: Vec<(f64, f64)>,
+    total: f64,
+    /// The centre of mass's distance behind the head.
+    along: f64,
+}
+
+impl StraightLine {
+    fn of(g: &kinematics::Geometry) -> Self {
+        let ends: Vec<f64> = std::iter::once(0.0)
+            .chain(g.link_lengths.iter().scan(0.0, |s, l| {
+                *s += l;
+                Some(*s)
+            }))
+            .collect();
+        let mut parts: Vec<(f64, f64)> = (0..g.link_lengths.len())
+            .map(|j| (g.link_masses[j], 0.5 * (ends[j] + ends[j + 1])))
+            .collect();
+        parts.extend((1..=g.wheels).map(|k| (2.0 * g.wheel_mass, ends[2 * k])));
+        let total: f64 = parts.iter().map(|p| p.0).sum();
+        let along = parts.iter().map(|(m, s)| m * s).sum::<f64>() / total;
+        StraightLine {
+            ends,
+            parts,
+            total,
+            along,
+        }
+    }
 }

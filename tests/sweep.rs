@@ -191,6 +191,50 @@ fn the_joint_guard_keeps_the_head_adaptive_motion_moving_onto_a_deep_step() {
     );
 }
 
+/// A 5.7 cm step up, rolled 0.133 rad and pitched -0.061 rad, the edge
+/// yawed 0.255 rad, for the seven-wheel robot (run 30 of families/n7.toml
+/// with seed 5). The head adaptive motion rests the robot on wheels 3.. and
+/// turning the front part to its target carried the centre of mass toward
+/// that narrow support's edge: without the support's null-space term the
+/// margin fell to 5.4 mm. With it the run passes every bar (margin at least
+/// 10 mm), and the predicted margin ends the motion higher than it began,
+/// toward `margin_stop`.
+#[test]
+fn the_head_adaptive_motion_keeps_the_centre_of_mass_inside_the_rear_support() {
+    let log = passing_run(
+        "ham-support",
+        "scenarios/n7_any.toml",
+        "height = 0.0573\nroll = 0.1334\npitch = -0.0614\nedge_yaw = 0.2549\n\
+         distance = 0.696\nheading = -0.1620\n",
+    );
+    let margins = column_in_phase(&log, "support_margin_m", "head_adaptive");
+    assert!(margins.len() > 20, "no head adaptive motion logged");
+    let (first, last) = (margins[0], margins[margins.len() - 1]);
+    assert!(first < 0.03, "the support was wide from the start: {first}");
+    assert!(last > first + 0.003, "margin {first} -> {last}");
+}
+
+/// The numbers in column `name` in the cycles of `phase` in `log`.
+fn column_in_phase(log: &str, name: &str, phase: &str) -> Vec<f64> {
+    cells_in_phase(log, name, phase)
+        .into_iter()
+        .filter_map(|v| v.parse().ok())
+        .collect()
+}
+
+/// The cells of column `name` in the cycles of `phase` in `log`.
+fn cells_in_phase<'a>(log: &'a str, name: &str, phase: &str) -> Vec<&'a str> {
+    let mut lines = log.lines().filter(|l| !l.starts_with('#'));
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |h: &str| header.iter().position(|&x| x == h).unwrap();
+    let (c, ph) = (col(name), col("phase"));
+    lines
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .filter(|v| v[ph] == phase)
+        .map(|v| v[c])
+        .collect()
+}
+
 /// Run `scenario` on one listed terrain, assert it passes every bar, and
 /// return its log.
 fn passing_run(name: &str, scenario: &str, terrain: &str) -> String {
@@ -225,13 +269,9 @@ fn passing_run(name: &str, scenario: &str, terrain: &str) -> String {
 
 /// The cycles of `phase` in `log` whose column `flag` is 1.
 fn cycles_flagged(log: &str, flag: &str, phase: &str) -> usize {
-    let mut lines = log.lines().filter(|l| !l.starts_with('#'));
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let col = |h: &str| header.iter().position(|&x| x == h).unwrap();
-    let (f, ph) = (col(flag), col("phase"));
-    lines
-        .map(|l| l.split(',').collect::<Vec<_>>())
-        .filter(|v| v[ph] == phase && v[f] == "1")
+    cells_in_phase(log, flag, phase)
+        .into_iter()
+        .filter(|&v| v == "1")
         .count()
 }
 

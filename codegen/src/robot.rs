@@ -5,7 +5,7 @@ use crate::emit::{OpCounts, Store, statements};
 use crate::graph::Graph;
 use crate::sym::{Sym, Trace};
 use kinematics::bundle::{
-    BundleOf, HeadBundleOf, StateOf, StaticsOf, bundle, head_bundle, statics,
+    BundleOf, HeadBundleOf, StateOf, StaticsOf, bundle, head_bundle, statics, statics_from_rear,
 };
 use kinematics::quantities::{BUNDLE, Entries, HEAD, Layout, Quantity, STATICS};
 use kinematics::{Config, ForwardAd, Geometry, all_configs};
@@ -377,14 +377,38 @@ fn statics_function(
     ))
 }
 
+/// The statics' function with wheel `n_h` on the rear plane (the head
+/// adaptive motion's); returns its name.
+fn statics_from_rear_function(
+    g: &Geometry,
+    sizes: &Sizes,
+    out: &mut Functions,
+) -> Result<Ident, GenerateError> {
+    let Sizes { n, nj, .. } = sizes;
+    let n_h = g.head_adaptive_wheels;
+    let name = format!("statics_from_rear_nh{n_h}");
+    let traced = trace_function(
+        &name,
+        g,
+        |s| statics_from_rear(g, n_h, s, &ForwardAd),
+        |st| statics_stores(st, g.wheels),
+    )?;
+    let doc = format!(
+        " Statics with wheel n_h = {n_h} at w_r on the rear plane: the centre of mass with its Jacobian in [w_r, psi], every axle centre and axle."
+    );
+    let out_type = quote!(Statics<#n, #nj>);
+    Ok(whole_output_function(
+        name, &doc, out_type, traced, sizes, out,
+    ))
+}
+
 /// The module's constants, its geometry, its type and the `RobotKinematics` impl.
 fn robot_items(
     g: &Geometry,
     source: &str,
     sizes: &Sizes,
     arms: &TokenStream,
-    hf: &Ident,
-    sf: &Ident,
+    [hf, sf, rf]: [&Ident; 3],
 ) -> TokenStream {
     let Sizes {
         n: nl,
@@ -487,6 +511,10 @@ fn robot_items(
             fn evaluate_statics(&self, state: &State<#njl>, out: &mut Statics<#nl, #njl>) {
                 #sf(state, out)
             }
+
+            fn evaluate_statics_from_rear(&self, state: &State<#njl>, out: &mut Statics<#nl, #njl>) {
+                #rf(state, out)
+            }
         }
 
     }
@@ -499,7 +527,8 @@ pub fn generate_robot(g: &Geometry, source: &str) -> Result<RobotModule, Generat
     configuration_functions(g, &sizes, &mut functions)?;
     let hf = head_function(g, &sizes, &mut functions)?;
     let sf = statics_function(g, &sizes, &mut functions)?;
-    let robot = robot_items(g, source, &sizes, &functions.arms, &hf, &sf);
+    let rf = statics_from_rear_function(g, &sizes, &mut functions)?;
+    let robot = robot_items(g, source, &sizes, &functions.arms, [&hf, &sf, &rf]);
     let Functions {
         items, mut reports, ..
     } = functions;

@@ -15,6 +15,10 @@ use nalgebra::{SMatrix, SVector};
 /// a millimetre, the head pose's noise.
 pub(crate) const HEAD_FLOOR: f64 = 0.001;
 
+/// The share of the joint speed limit the support's null-space term of the
+/// head adaptive motion may take from any joint.
+const SUPPORT_RATE_SHARE: f64 = 0.25;
+
 /// The share of `psi_lim` a joint of the head adaptive motion is held at
 /// (the joint guard of `head_adaptive_command`).
 const JOINT_GUARD: f64 = 0.9;
@@ -23,7 +27,7 @@ const JOINT_GUARD: f64 = 0.9;
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct HeadAdaptive {
     /// Wheel `n_h` on the rear plane, fixed through the motion.
-    w_r: [f64; 3],
+    pub w_r: [f64; 3],
     /// The interpolated target of `r_h`, from its value at the first cycle
     /// (`None` before it).
     ramp: Option<Ramp<3>>,
@@ -79,7 +83,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             let straddle = self.enter_straddle(w_h, g.head_adaptive_wheels)?;
             return Ok(Step::Switch(PhaseState::Straddle(straddle)));
         }
-        let cmd = self.head_adaptive_command(&ramp, r_h)?;
+        let cmd = self.head_adaptive_command(&ramp, r_h, st.w_r)?;
         Ok(Step::Command(cmd, PhaseState::HeadAdaptive(st)))
     }
 
@@ -89,6 +93,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         &mut self,
         ramp: &Ramp<3>,
         r_h: [f64; 3],
+        st_w_r: [f64; 3],
     ) -> Result<Command<NJ>, ControlError> {
         let (model, m) = (self.model, self.m);
         let p = &model.params;
@@ -101,13 +106,25 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         }
         let mut j_h = SMatrix::<f64, ROWS, NJ>::zeros();
         j_h.fixed_rows_mut::<3>(0).copy_from(&self.ws.head.j_h);
-        let l = self.ws.head.eta * p.ham_k_v;
-        let solve = |j_h: SMatrix<f64, ROWS, NJ>, rows: usize, y: &SVector<f64, ROWS>| {
+        let mut l = self.ws.head.eta * p.ham_k_v;
+        let solve = |j_h: SMatrix<f64, ROWS, NJ>,
+                     rows: usize,
+                     y: &SVector<f64, ROWS>,
+                     l: &SVector<f64, NJ>| {
             DampedPinv::<NJ>::new(j_h, rows, p.dls_threshold, p.dls_max_damping)
                 .map_err(|_| ControlError::Numerical("J_h"))
-                .map(|pinv| (pinv.solve(y) + pinv.null_space(&l), pinv))
+                .map(|pinv| (pinv.solve(y) + pinv.null_space(l), pinv))
         };
-        let (mut rates, mut pinv) = solve(j_h, 3, &y)?;
+        let (mut rates, mut pinv) = solve(j_h, 3, &y, &l)?;
+        // The support: the head adaptive motion rests the robot on wheels
+        // n_h.. alone, a narrow support when the rear part is straight, and
+        // turning the front part to r_h's target can carry the centre of
+        // mass over its edge. Below `margin_stop` the null space also moves the
+        // centre of mass toward the inside of the support's nearest edge.
+        if let Some(boost) = self.support_in_null_space(&pinv, &rates, st_w_r) {
+            l += boost;
+            (rates, pinv) = solve(j_h, 3, &y, &l)?;
+        }
         // The head floor: J_h holds wheel 1 and the head link's angle to the
         // front plane, not the head's height over the rear plane, and the
         // motion that lifts wheel 2 (the null-space term) turns the front
@@ -128,7 +145,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             j_h.set_row(rows, &head.j_z.transpose());
             y[rows] = floor_rate(head.z - floor, p.dt, k[0]);
             rows += 1;
-            (rates, pinv) = solve(j_h, rows, &y)?;
+            (rates, pinv) = solve(j_h, rows, &y, &l)?;
         }
         // The joint guard: lowering the front onto a deep step down while the
         // lifting term raises wheel 2 can fold the front part, and the uniform
@@ -153,7 +170,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             // the angle's rate from its margin's, inside the guard on its side
             y[rows] = -m.psi[q].signum() * floor_rate(guard - m.psi[q].abs(), horizon, k[0]);
             rows += 1;
-            (rates, pinv) = solve(j_h, rows, &y)?;
+            (rates, pinv) = solve(j_h, rows, &y, &l)?;
         }
         let mut psi_dot = [0.0; NJ];
         psi_dot[..2 * n_h].copy_from_slice(&rates.as_slice()[..2 * n_h]);
@@ -168,5 +185,52 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         status.w_h = Model::<R, N, NJ, MC>::head_pose(&model.rear, m);
         status.w_hd = status.w_h;
         Ok(Command { psi_dot, status })
+    }
+
+    /// The null-space term that moves the centre of mass toward the inside
+    /// of the support's nearest edge at `depth * support_shift * 2 pi A / T`
+    /// (`depth` 0 at `margin_stop`, 1 at `margin_go - margin_stop` below it,
+    /// as the straddle's governor shifts its line), as far as
+    /// the task's null space `pinv` lets it and beyond what `rates` already
+    /// do; `None` with a wide support or no null space to do it with.
+    fn support_in_null_space(
+        &mut self,
+        pinv: &DampedPinv<NJ>,
+        rates: &SVector<f64, NJ>,
+        w_r: [f64; 3],
+    ) -> Option<SVector<f64, NJ>> {
+        let model = self.model;
+        let p = &model.params;
+        if p.margin_go <= p.margin_stop || p.support_shift <= 0.0 {
+            return None;
+        }
+        let n_h = model.geometry().head_adaptive_wheels;
+        let (margin, _, inward) = model.support_from_rear(self.ws, self.m.psi, w_r, n_h);
+        let inward = inward?;
+        let depth = ((p.margin_stop - margin) / (p.margin_go - p.margin_stop)).clamp(0.0, 1.0);
+        if depth <= 0.0 {
+            return None;
+        }
+        let speed = p.support_shift * 2.0 * std::f64::consts::PI * p.amplitude / p.period;
+        // a = n^T d com_xy / d psi over joints 1 .. 2 n_h
+        let com_psi = &self.ws.statics.com_psi;
+        let a = SVector::<f64, NJ>::from_fn(|q, _| {
+            if q < 2 * n_h {
+                inward.x * com_psi[(0, q)] + inward.y * com_psi[(1, q)]
+            } else {
+                0.0
+            }
+        });
+        let u = pinv.null_space(&a);
+        let reach = a.dot(&u);
+        let wanted = depth * speed - a.dot(rates);
+        if reach <= f64::EPSILON || wanted <= 0.0 {
+            return None;
+        }
+        // no joint faster than a share of its limit for it: where the null
+        // space barely reaches the centre of mass, it moves what it can
+        let cap = SUPPORT_RATE_SHARE * model.geometry().joint_speed_limit;
+        let scale = (wanted / reach).min(cap / u.amax().max(f64::EPSILON));
+        Some(a * scale)
     }
 }

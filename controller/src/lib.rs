@@ -83,7 +83,6 @@ use phase::{Approach, Cycle, PhaseState, Step};
 pub struct Controller<R, const N: usize, const NJ: usize, const MC: usize> {
     model: Model<R, N, NJ, MC>,
     workspace: Workspace<N, NJ, MC>,
-    support: support::SupportScratch<N>,
     phase: PhaseState,
     observer: JointObserver<NJ>,
     feedback: HeadFeedback,
@@ -109,7 +108,6 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         Ok(Controller {
             model,
             workspace: Workspace::new(),
-            support: support::SupportScratch::new(),
             phase: PhaseState::Approach(Approach::new()),
             observer: JointObserver::new(),
             feedback: HeadFeedback::default(),
@@ -185,9 +183,12 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         };
         cmd.status.degraded = cmd.status.is_degraded();
         let inward;
-        (cmd.status.support_margin, cmd.status.least_load, inward) =
-            self.model
-                .support(&mut self.workspace, &mut self.support, m, &cmd.status);
+        (cmd.status.support_margin, cmd.status.least_load, inward) = self.model.support(
+            &mut self.workspace,
+            m,
+            &cmd.status,
+            self.phase.held_rear_wheel(),
+        );
         if !cmd.status.warming_up {
             let sideways = inward.map(|n| {
                 let y = self.model.front.rotation.column(1);

@@ -166,7 +166,8 @@ record! {
         pub cantilevered: bool => ["cantilevered"],
         /// How far the centre of mass lies inside the support of the wheels
         /// the scheme rests \[m\] (negative: outside, the robot would tip), by
-        /// the generated statics; none in the head adaptive motion.
+        /// the generated statics (in the head adaptive motion, the robot
+        /// held at wheel `n_h` on the rear plane).
         pub support_margin: Option<f64> => ["support_margin_m"],
         /// The least normal load on a wheel pair the scheme rests \[N\]
         /// (a rigid body on equally stiff wheels); none where undetermined.

@@ -6,6 +6,7 @@
 use crate::error::{ControlError, HEAD_PLANE_TOLERANCE, JOINT_TOLERANCE, MAX_FRONT_TILT_DEG};
 use crate::messages::{Command, Measurement, Terrain};
 use crate::params::Params;
+use crate::support::SupportScratch;
 use crate::target::angle_error;
 use crate::{SetupError, head_feedback};
 use kinematics::frames::FrontPlane;
@@ -34,6 +35,8 @@ pub(crate) struct Workspace<const N: usize, const NJ: usize, const MC: usize> {
     pub probe: Bundle<N, MC>,
     pub head: HeadBundle<N, NJ>,
     pub statics: kinematics::Statics<N, NJ>,
+    /// The support polygon's contacts, hull and loads.
+    pub support: SupportScratch<N>,
 }
 
 impl<const N: usize, const NJ: usize, const MC: usize> Workspace<N, NJ, MC> {
@@ -43,6 +46,7 @@ impl<const N: usize, const NJ: usize, const MC: usize> Workspace<N, NJ, MC> {
             probe: Bundle::zeros(),
             head: HeadBundle::default(),
             statics: kinematics::Statics::default(),
+            support: SupportScratch::new(),
         }
     }
 }

@@ -34,17 +34,25 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
 {
     /// The support margin \[m\] and the least load on a rested wheel pair
     /// \[N\] (rigid-body loads) for the wheels `status` rests, with the
-    /// joints of `m`; `None` in the head adaptive motion, whose head is on
-    /// neither plane, and where the loads are undetermined.
+    /// joints of `m`, and the inward normal of the support's nearest edge;
+    /// in the head adaptive motion from wheel `n_h` at `w_r` on the rear
+    /// plane (the margin is `None` there without `w_r`). The loads are
+    /// `None` where they are undetermined.
     pub fn support(
         &self,
         ws: &mut Workspace<N, NJ, MC>,
-        scratch: &mut SupportScratch<N>,
         m: &Measurement<NJ>,
         status: &Status,
+        w_r: Option<[f64; 3]>,
     ) -> (Option<f64>, Option<f64>, Option<Vector2<f64>>) {
         let (head_plane, on_front): (_, fn(&Status, usize) -> bool) = match status.phase {
-            Phase::HeadAdaptive => return (None, None, None),
+            Phase::HeadAdaptive => {
+                let Some(w_r) = w_r else {
+                    return (None, None, None);
+                };
+                let (margin, least, inward) = self.support_from_rear(ws, m.psi, w_r, status.i_re);
+                return (Some(margin), least, inward);
+            }
             Phase::Approach => (&self.rear, |_, _| false),
             Phase::OnFront => (&self.front, |_, _| true),
             Phase::Straddle => (&self.front, |s, k| k <= s.i_fe),
@@ -64,15 +72,55 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             w_r: [0.0; 3],
         };
         self.robot.evaluate_statics(&state, &mut ws.statics);
+        let (margin, least, inward) = self.support_of(ws, |k| {
+            status.rests_wheel(k).then(|| {
+                if on_front(status, k) {
+                    self.front.normal()
+                } else {
+                    Vector3::z()
+                }
+            })
+        });
+        (Some(margin), least, inward)
+    }
+
+    /// The support of wheels `i_re..=n` on the rear plane with wheel `n_h`
+    /// at `w_r` and the joints at `psi`, as the head adaptive motion holds
+    /// the robot: the margin, the least load and the nearest edge's inward
+    /// normal. Leaves the statics (with `d com / d psi`) in `ws.statics`.
+    pub fn support_from_rear(
+        &self,
+        ws: &mut Workspace<N, NJ, MC>,
+        psi: [f64; NJ],
+        w_r: [f64; 3],
+        i_re: usize,
+    ) -> (f64, Option<f64>, Option<Vector2<f64>>) {
+        let state = State {
+            w_h: [0.0; 3],
+            psi,
+            p_front: self.terrain.p_front,
+            theta_front: self.terrain.theta_front,
+            redundancy: self.params.redundancy(),
+            w_r,
+        };
+        self.robot
+            .evaluate_statics_from_rear(&state, &mut ws.statics);
+        self.support_of(ws, |k| (k >= i_re).then(Vector3::z))
+    }
+
+    /// The support margin, the least load on a wheel pair and the nearest
+    /// edge's inward normal for the statics in `ws`, with each wheel pair
+    /// `k` resting on the plane of normal `rested(k)` (`None`: lifted).
+    fn support_of(
+        &self,
+        ws: &mut Workspace<N, NJ, MC>,
+        rested: impl Fn(usize) -> Option<Vector3<f64>>,
+    ) -> (f64, Option<f64>, Option<Vector2<f64>>) {
         let g = self.geometry();
-        let st = &ws.statics;
+        let (st, scratch) = (&ws.statics, &mut ws.support);
         let mut count = 0;
-        for k in (1..=N).filter(|&k| status.rests_wheel(k)) {
-            let normal = if on_front(status, k) {
-                self.front.normal()
-            } else {
-                Vector3::z()
-            };
+        for k in 1..=N {
+            let Some(normal) = rested(k) else { continue };
             let centre: Vector3<f64> = st.wheels.column(k - 1).into_owned();
             let axle: Vector3<f64> = st.axles.column(k - 1).into_owned();
             scratch.contacts[count] = statics::pair_contacts(g, &centre, &axle, |_| normal);
@@ -98,6 +146,6 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
                     .map(|f| f[0] + f[1])
                     .fold(f64::INFINITY, f64::min)
             });
-        (Some(margin), least, inward)
+        (margin, least, inward)
     }
 }

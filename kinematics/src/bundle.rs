@@ -9,7 +9,7 @@ use crate::Real;
 use crate::config::{Config, Dims};
 use crate::differentiate::Differentiator;
 use crate::geometry::Geometry;
-use crate::model::{ConnectionPart, HeadPart, PlanarChain};
+use crate::model::{ConnectionPart, HeadPart, PlanarChain, WholeBodyFromRear};
 use nalgebra::DMatrix;
 
 /// The run-time inputs of every configuration (the eval command's state).
@@ -125,17 +125,37 @@ pub fn statics<S: Real, D: Differentiator<S>>(
     state: &StateOf<S>,
     diff: &D,
 ) -> StaticsOf<S> {
-    let n = g.wheels;
     let mut x = state.w_h.to_vec();
     x.extend(&state.psi);
     let mut p = state.p_front.to_vec();
     p.extend(state.theta_front);
     let (v, j) = diff.jacobian(&crate::model::WholeBody { geometry: g }, &x, &p);
+    statics_of(g, &v, &j)
+}
+
+/// The statics with wheel `n_h` at `state.w_r` on the rear plane (its
+/// `psi`), as the head adaptive motion holds the robot: `com_w_h` is then
+/// `d com / d w_r`.
+pub fn statics_from_rear<S: Real, D: Differentiator<S>>(
+    g: &Geometry,
+    n_h: usize,
+    state: &StateOf<S>,
+    diff: &D,
+) -> StaticsOf<S> {
+    let mut x = state.w_r.to_vec();
+    x.extend(&state.psi);
+    let (v, j) = diff.jacobian(&WholeBodyFromRear { geometry: g, n_h }, &x, &[]);
+    statics_of(g, &v, &j)
+}
+
+/// [`StaticsOf`] from the values and the Jacobian of a whole body's outputs.
+fn statics_of<S: Real>(g: &Geometry, v: &[S], j: &DMatrix<S>) -> StaticsOf<S> {
+    let n = g.wheels;
     let columns = |at: usize| DMatrix::from_fn(3, n, |i, k| v[at + 3 * k + i]);
     StaticsOf {
         com: [v[0], v[1], v[2]],
-        com_w_h: rows(&j, 0, 3).columns(0, 3).into_owned(),
-        com_psi: rows(&j, 0, 3).columns(3, g.joints()).into_owned(),
+        com_w_h: rows(j, 0, 3).columns(0, 3).into_owned(),
+        com_psi: rows(j, 0, 3).columns(3, g.joints()).into_owned(),
         wheels: columns(3),
         axles: columns(3 + 3 * n),
     }

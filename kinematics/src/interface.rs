@@ -273,6 +273,11 @@ pub trait RobotKinematics<const N: usize, const NJ: usize, const MC: usize> {
     /// Fill `out` with the statics at `state`: the head at `state.w_h` on
     /// the plane `state.p_front`, `state.theta_front`, the joints at `state.psi`.
     fn evaluate_statics(&self, state: &State<NJ>, out: &mut Statics<N, NJ>);
+
+    /// Fill `out` with the statics as the head adaptive motion holds the
+    /// robot: wheel `n_h` (the geometry's) at `state.w_r` on the rear plane,
+    /// the joints at `state.psi`; `out.com_w_h` is `d com / d w_r`.
+    fn evaluate_statics_from_rear(&self, state: &State<NJ>, out: &mut Statics<N, NJ>);
 }
 
 /// Check that a geometry fits the const sizes `N`, `NJ`, `MC`.
@@ -311,5 +316,8 @@ impl<R: RobotKinematics<N, NJ, MC> + ?Sized, const N: usize, const NJ: usize, co
     }
     fn evaluate_statics(&self, state: &State<NJ>, out: &mut Statics<N, NJ>) {
         (**self).evaluate_statics(state, out)
+    }
+    fn evaluate_statics_from_rear(&self, state: &State<NJ>, out: &mut Statics<N, NJ>) {
+        (**self).evaluate_statics_from_rear(state, out)
     }
 }

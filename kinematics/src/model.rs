@@ -315,14 +315,40 @@ impl StageFn for WholeBody<'_> {
         let g = self.geometry;
         let plane = FrontPlane::new([p[0], p[1], p[2]], [p[3], p[4], p[5]]);
         let body = crate::body::from_head_on_plane(g, &plane, [x[0], x[1], x[2]], &x[3..]);
-        let com = crate::statics::centre_of_mass(g, &body);
-        let mut out: Vec<T> = com.iter().copied().collect();
-        for k in 1..=g.wheels {
-            out.extend(body.wheel(k).iter().copied());
-        }
-        for k in 1..=g.wheels {
-            out.extend(body.axle(k).iter().copied());
-        }
-        out
+        whole_body_outputs(g, &body)
+    }
+}
+
+/// The centre of mass, every axle centre, then every axle of `body`.
+fn whole_body_outputs<T: Real>(g: &Geometry, body: &crate::body::Body<T>) -> Vec<T> {
+    let com = crate::statics::centre_of_mass(g, body);
+    let mut out: Vec<T> = com.iter().copied().collect();
+    for k in 1..=g.wheels {
+        out.extend(body.wheel(k).iter().copied());
+    }
+    for k in 1..=g.wheels {
+        out.extend(body.axle(k).iter().copied());
+    }
+    out
+}
+
+/// The whole body from wheel `n_h` resting on the rear plane, as the head
+/// adaptive motion holds it (`x = [w_r, psi]`, `w_r` that wheel's `[x, y]`
+/// and the attitude of link `2 n_h + 1`, as [`HeadPart`] takes it; no
+/// parameters): the same outputs as [`WholeBody`].
+pub struct WholeBodyFromRear<'g> {
+    pub geometry: &'g Geometry,
+    pub n_h: usize,
+}
+
+impl StageFn for WholeBodyFromRear<'_> {
+    fn outputs(&self) -> usize {
+        3 + 6 * self.geometry.wheels
+    }
+    fn eval<T: Real>(&self, x: &[T], _p: &[T]) -> Vec<T> {
+        let g = self.geometry;
+        let wheel = Vector3::new(x[0], x[1], c(g.wheel_radius));
+        let body = crate::body::from_wheel(g, self.n_h, wheel, rot_z(x[2]), &x[3..]);
+        whole_body_outputs(g, &body)
     }
 }

@@ -1,7 +1,7 @@
 //! The model evaluated at run time behind the same interface as generated
 //! code: the reference for tests, and the baseline for benchmarks.
 
-use crate::bundle::{bundle, head_bundle, statics};
+use crate::bundle::{bundle, head_bundle, statics, statics_from_rear};
 use crate::config::Config;
 use crate::differentiate::Differentiator;
 use crate::geometry::Geometry;
@@ -63,5 +63,15 @@ impl<D: Differentiator<f64>, const N: usize, const NJ: usize, const MC: usize>
 
     fn evaluate_statics(&self, state: &State<NJ>, out: &mut Statics<N, NJ>) {
         out.fill_from(&statics(&self.geometry, &state.to_model(), &self.method));
+    }
+
+    fn evaluate_statics_from_rear(&self, state: &State<NJ>, out: &mut Statics<N, NJ>) {
+        let g = &self.geometry;
+        out.fill_from(&statics_from_rear(
+            g,
+            g.head_adaptive_wheels,
+            &state.to_model(),
+            &self.method,
+        ));
     }
 }
