@@ -214,6 +214,34 @@ fn the_head_adaptive_motion_keeps_the_centre_of_mass_inside_the_rear_support() {
     assert!(last > first + 0.003, "margin {first} -> {last}");
 }
 
+/// An 11.6 cm step up, rolled 0.125 rad and pitched 0.116 rad (run 65 of
+/// families/paper.toml with seed 4). The landing row made `H3-tilde` near
+/// singular there (its smallest singular value 0.039 with the row), and the
+/// damping that shared by every row let `r` drift: link 10 went 2.26 mm
+/// into the front plane. With (31) in two priorities the paper's rows stay
+/// well conditioned while the landing row acts, and the run passes.
+#[test]
+fn the_landing_row_takes_nothing_from_the_papers_rows() {
+    let log = passing_run(
+        "priority",
+        "scenarios/paper_any.toml",
+        "height = 0.1164\nroll = 0.1248\npitch = 0.1162\nedge_yaw = 0.0408\n\
+         distance = 1.470\nheading = 0.3778\n",
+    );
+    let landing = cells_in_phase(&log, "landing_row", "straddle");
+    let sigma = column_in_phase(&log, "sigma_min", "straddle");
+    assert_eq!(landing.len(), sigma.len());
+    let while_landing: Vec<f64> = landing
+        .iter()
+        .zip(&sigma)
+        .filter(|(l, _)| **l == "1")
+        .map(|(_, s)| *s)
+        .collect();
+    assert!(while_landing.len() > 100, "the landing row never acted");
+    let lowest = while_landing.iter().copied().fold(f64::INFINITY, f64::min);
+    assert!(lowest > 0.05, "the paper's rows near singular: {lowest}");
+}
+
 /// The numbers in column `name` in the cycles of `phase` in `log`.
 fn column_in_phase(log: &str, name: &str, phase: &str) -> Vec<f64> {
     cells_in_phase(log, name, phase)

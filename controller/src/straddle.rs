@@ -270,16 +270,12 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         };
         let l = b.eta * (p.k_v * ramp);
         // (31), again with the corner floor's row when it adds one
-        let solve = |task: &StraddleTask<MC>| {
-            DampedPinv::<MC>::new(task.h3, task.rows, p.dls_threshold, p.dls_max_damping)
-                .map_err(|_| ControlError::Numerical("H3-tilde"))
-                .map(|pinv| (pinv.solve(&task.rhs) + pinv.null_space(&l), pinv))
-        };
+        let solve = |task: &StraddleTask<MC>| prioritized_solve(task, &l, p);
         let mut task = self.task(st, &v, &psi_f);
-        let (mut psi_c, mut pinv) = solve(&task)?;
+        let (mut psi_c, mut pinv, mut damping) = solve(&task)?;
         let floored = self.corner_floor(&v, &psi_f, &psi_c, &pinv, &mut task);
         if floored {
-            (psi_c, pinv) = solve(&task)?;
+            (psi_c, pinv, damping) = solve(&task)?;
         }
         // (32)
         let w_r_dot = b.je1 * v + b.je2 * psi_f + b.je3 * psi_c;
@@ -303,7 +299,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             len: d.r_len,
         };
         status.sigma_min = Some(pinv.sigma_min);
-        status.damping = pinv.damping;
+        status.damping = damping;
         status.swing_rate = st.swing.rate;
         status.cantilevered = cantilevered(b);
         status.head_bias = self
@@ -346,12 +342,15 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             rows += 1;
         }
         let mut psi_row = None;
-        if st.front_transition || st.landing {
+        let c_psi_1_row = |row: usize, h3: &mut Task<MC>, y: &mut SVector<f64, ROWS>| {
             // c_psi_1 is the first connection joint: H-hat's row [0 0 0 1 0 ..] (17)
-            psi_row = Some(rows);
-            h3[(rows, 0)] = 1.0;
+            h3[(row, 0)] = 1.0;
             let (cd, cd_dot) = st.psi_ramp.at(m.t, p.dt);
-            y[rows] = cd_dot[0] + p.k_c[0] * (cd[0] - m.psi[2 * st.i_fe - 1]);
+            y[row] = cd_dot[0] + p.k_c[0] * (cd[0] - m.psi[2 * st.i_fe - 1]);
+            Some(row)
+        };
+        if st.front_transition {
+            psi_row = c_psi_1_row(rows, &mut h3, &mut y);
             rows += 1;
         }
         if d.r_len > 0 {
@@ -359,9 +358,17 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             y[rows] = 0.0;
             rows += 1;
         }
+        // the paper's rows come first; the landing row (and the corner floor's,
+        // added after) only where they leave it room
+        let primary = rows;
+        if st.landing && !st.front_transition {
+            psi_row = c_psi_1_row(rows, &mut h3, &mut y);
+            rows += 1;
+        }
         StraddleTask {
             h3,
             rows,
+            primary,
             rhs: y - h1 * v - h2 * psi_f,
             r_d,
             psi_row,
@@ -570,8 +577,117 @@ struct FloorRow<const MC: usize> {
 struct StraddleTask<const MC: usize> {
     h3: Task<MC>,
     rows: usize,
+    /// Rows `0..primary` are the paper's (31): `r`, `c_psi_1` in a
+    /// front-end transition, `D`; the rest (the landing row, the corner
+    /// floor) act in their null space.
+    primary: usize,
     rhs: SVector<f64, ROWS>,
     r_d: [f64; 3],
     /// The row of `c_psi_1` (landing row or front-end transition), if any.
     psi_row: Option<usize>,
+}
+
+/// (31) in two priorities: the paper's rows `0..task.primary` by the damped
+/// pseudo-inverse, the rows after them where that leaves room (Nakamura's
+/// task priority: `psi_c = H_1^+ y_1 + (H_2 N_1)^+ (y_2 - H_2 H_1^+ y_1)`,
+/// `N_1 = I - H_1^+ H_1`), and `l` in what both leave free. A row the
+/// project adds (to keep a wheel's link off the corner, say) then never
+/// takes from `r` or `D`: near a singular configuration one damping shared
+/// by every row let `r` drift. Returns `psi_c`, the paper's rows'
+/// factorisation and the larger damping of the two.
+fn prioritized_solve<const MC: usize>(
+    task: &StraddleTask<MC>,
+    l: &SVector<f64, MC>,
+    p: &crate::Params,
+) -> Result<(SVector<f64, MC>, DampedPinv<MC>, f64), ControlError> {
+    let factor = |h: Task<MC>, rows: usize| {
+        DampedPinv::<MC>::new(h, rows, p.dls_threshold, p.dls_max_damping)
+            .map_err(|_| ControlError::Numerical("H3-tilde"))
+    };
+    let mut first = task.h3;
+    let mut y1 = task.rhs;
+    for i in task.primary..ROWS {
+        first.set_row(i, &SMatrix::<f64, 1, MC>::zeros());
+        y1[i] = 0.0;
+    }
+    let pinv1 = factor(first, task.primary)?;
+    let psi_1 = pinv1.solve(&y1);
+    let l_1 = pinv1.null_space(l);
+    let extra = task.rows - task.primary;
+    if extra == 0 {
+        let damping = pinv1.damping;
+        return Ok((psi_1 + l_1, pinv1, damping));
+    }
+    // the further rows within N_1, and what they still ask of it
+    let mut second = Task::<MC>::zeros();
+    let mut y2 = SVector::<f64, ROWS>::zeros();
+    for k in 0..extra {
+        let row = task.h3.row(task.primary + k).transpose();
+        second.set_row(k, &pinv1.null_space(&row).transpose());
+        y2[k] = task.rhs[task.primary + k] - row.dot(&psi_1);
+    }
+    let pinv2 = factor(second, extra)?;
+    let mut moved_l = SVector::<f64, ROWS>::zeros();
+    for k in 0..extra {
+        moved_l[k] = second.row(k).transpose().dot(&l_1);
+    }
+    let psi_c = psi_1 + pinv2.solve(&y2) + l_1 - pinv2.solve(&moved_l);
+    let damping = pinv1.damping.max(pinv2.damping);
+    Ok((psi_c, pinv1, damping))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn task(rows: &[[f64; 3]], rhs: &[f64], primary: usize) -> StraddleTask<3> {
+        let mut h3 = Task::<3>::zeros();
+        let mut y = SVector::<f64, ROWS>::zeros();
+        for (i, (r, v)) in rows.iter().zip(rhs).enumerate() {
+            h3.set_row(i, &SMatrix::<f64, 1, 3>::from_row_slice(r));
+            y[i] = *v;
+        }
+        StraddleTask {
+            h3,
+            rows: rows.len(),
+            primary,
+            rhs: y,
+            r_d: [0.0; 3],
+            psi_row: None,
+        }
+    }
+
+    /// A further row that contradicts the paper's leaves them met exactly
+    /// and is met as far as their null space allows: with `x + y = 1`
+    /// first and `x = 3` after it, `x + y = 1` holds and `x - y` is free, so
+    /// `x = 3, y = -2`; `z` only from the lifting term.
+    #[test]
+    fn the_papers_rows_hold_whatever_the_further_rows_ask() {
+        let p = crate::Params::condition1();
+        let t = task(&[[1.0, 1.0, 0.0], [1.0, 0.0, 0.0]], &[1.0, 3.0], 1);
+        let l = SVector::<f64, 3>::new(0.0, 0.0, 0.5);
+        let (psi, pinv, damping) = prioritized_solve(&t, &l, &p).unwrap();
+        assert!(
+            (psi - SVector::<f64, 3>::new(3.0, -2.0, 0.5)).norm() < 1e-12,
+            "{psi}"
+        );
+        assert_eq!(damping, 0.0);
+        assert!((pinv.sigma_min - 2f64.sqrt()).abs() < 1e-12);
+    }
+
+    /// Where the further row lies in the span of the paper's rows, it can
+    /// take nothing from them: `x = 1` first and `2 x = 5` after leaves
+    /// `x = 1`, and the lifting term moves only the free joints.
+    #[test]
+    fn a_further_row_in_the_span_of_the_papers_changes_nothing() {
+        let p = crate::Params::condition1();
+        let t = task(&[[1.0, 0.0, 0.0], [2.0, 0.0, 0.0]], &[1.0, 5.0], 1);
+        let l = SVector::<f64, 3>::new(7.0, 0.25, -0.5);
+        let (psi, _, _) = prioritized_solve(&t, &l, &p).unwrap();
+        assert!((psi[0] - 1.0).abs() < 1e-9, "{psi}");
+        assert!(
+            (psi[1] - 0.25).abs() < 1e-9 && (psi[2] + 0.5).abs() < 1e-9,
+            "{psi}"
+        );
+    }
 }
