@@ -27,7 +27,7 @@ const JOINT_GUARD: f64 = 0.9;
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct HeadAdaptive {
     /// Wheel `n_h` on the rear plane, fixed through the motion.
-    pub w_r: [f64; 3],
+    w_r: [f64; 3],
     /// The interpolated target of `r_h`, from its value at the first cycle
     /// (`None` before it).
     ramp: Option<Ramp<3>>,
@@ -121,7 +121,8 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         // turning the front part to r_h's target can carry the centre of
         // mass over its edge. Below `margin_stop` the null space also moves the
         // centre of mass toward the inside of the support's nearest edge.
-        if let Some(boost) = self.support_in_null_space(&pinv, &rates, st_w_r) {
+        let support = model.support_from_rear(self.ws, m.psi, st_w_r, n_h);
+        if let Some(boost) = self.support_in_null_space(&pinv, &rates, support.0, support.2) {
             l += boost;
             (rates, pinv) = solve(j_h, 3, &y, &l)?;
         }
@@ -180,6 +181,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         status.head_floor = floored;
         status.i_fe = 1;
         status.i_re = n_h;
+        (status.support_margin, status.least_load) = (Some(support.0), support.1);
         status.sigma_min = Some(pinv.sigma_min);
         status.damping = pinv.damping;
         status.w_h = Model::<R, N, NJ, MC>::head_pose(&model.rear, m);
@@ -188,16 +190,19 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
     }
 
     /// The null-space term that moves the centre of mass toward the inside
-    /// of the support's nearest edge at `depth * support_shift * 2 pi A / T`
-    /// (`depth` 0 at `margin_stop`, 1 at `margin_go - margin_stop` below it,
-    /// as the straddle's governor shifts its line), as far as
-    /// the task's null space `pinv` lets it and beyond what `rates` already
-    /// do; `None` with a wide support or no null space to do it with.
+    /// of the support's nearest edge (`inward`, with `margin` from
+    /// [`Model::support_from_rear`], whose statics `self.ws` holds) at
+    /// `depth * support_shift * 2 pi A / T` (`depth` 0 at `margin_stop`, 1 at
+    /// `margin_go - margin_stop` below it, as the straddle's governor shifts
+    /// its line), as far as the task's null space `pinv` lets it and beyond
+    /// what `rates` already do; `None` with a wide support or no null space
+    /// to do it with.
     fn support_in_null_space(
-        &mut self,
+        &self,
         pinv: &DampedPinv<NJ>,
         rates: &SVector<f64, NJ>,
-        w_r: [f64; 3],
+        margin: f64,
+        inward: Option<nalgebra::Vector2<f64>>,
     ) -> Option<SVector<f64, NJ>> {
         let model = self.model;
         let p = &model.params;
@@ -205,7 +210,6 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             return None;
         }
         let n_h = model.geometry().head_adaptive_wheels;
-        let (margin, _, inward) = model.support_from_rear(self.ws, self.m.psi, w_r, n_h);
         let inward = inward?;
         let depth = ((p.margin_stop - margin) / (p.margin_go - p.margin_stop)).clamp(0.0, 1.0);
         if depth <= 0.0 {

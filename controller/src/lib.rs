@@ -182,13 +182,12 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             cmd
         };
         cmd.status.degraded = cmd.status.is_degraded();
-        let inward;
-        (cmd.status.support_margin, cmd.status.least_load, inward) = self.model.support(
-            &mut self.workspace,
-            m,
-            &cmd.status,
-            self.phase.held_rear_wheel(),
-        );
+        // the head adaptive motion predicts its support itself (from wheel n_h)
+        let mut inward = None;
+        if cmd.status.support_margin.is_none() {
+            (cmd.status.support_margin, cmd.status.least_load, inward) =
+                self.model.support(&mut self.workspace, m, &cmd.status);
+        }
         if !cmd.status.warming_up {
             let sideways = inward.map(|n| {
                 let y = self.model.front.rotation.column(1);

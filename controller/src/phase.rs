@@ -63,15 +63,6 @@ impl PhaseState {
         }
     }
 
-    /// Wheel `n_h`'s pose `w_r` on the rear plane, where the phase holds it
-    /// (the head adaptive motion).
-    pub fn held_rear_wheel(&self) -> Option<[f64; 3]> {
-        match self {
-            PhaseState::HeadAdaptive(h) => Some(h.w_r),
-            _ => None,
-        }
-    }
-
     /// The plane the head rests on in this phase, with its name (none in
     /// the head adaptive motion, while the head lifts).
     pub fn resting_plane<'a, R, const N: usize, const NJ: usize, const MC: usize>(

@@ -35,24 +35,17 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
     /// The support margin \[m\] and the least load on a rested wheel pair
     /// \[N\] (rigid-body loads) for the wheels `status` rests, with the
     /// joints of `m`, and the inward normal of the support's nearest edge;
-    /// in the head adaptive motion from wheel `n_h` at `w_r` on the rear
-    /// plane (the margin is `None` there without `w_r`). The loads are
-    /// `None` where they are undetermined.
+    /// `None` in the head adaptive motion, which predicts its own
+    /// ([`Model::support_from_rear`]), and the loads `None` where they are
+    /// undetermined.
     pub fn support(
         &self,
         ws: &mut Workspace<N, NJ, MC>,
         m: &Measurement<NJ>,
         status: &Status,
-        w_r: Option<[f64; 3]>,
     ) -> (Option<f64>, Option<f64>, Option<Vector2<f64>>) {
         let (head_plane, on_front): (_, fn(&Status, usize) -> bool) = match status.phase {
-            Phase::HeadAdaptive => {
-                let Some(w_r) = w_r else {
-                    return (None, None, None);
-                };
-                let (margin, least, inward) = self.support_from_rear(ws, m.psi, w_r, status.i_re);
-                return (Some(margin), least, inward);
-            }
+            Phase::HeadAdaptive => return (None, None, None),
             Phase::Approach => (&self.rear, |_, _| false),
             Phase::OnFront => (&self.front, |_, _| true),
             Phase::Straddle => (&self.front, |s, k| k <= s.i_fe),
