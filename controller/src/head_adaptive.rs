@@ -121,7 +121,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         // turning the front part to r_h's target can carry the centre of
         // mass over its edge. Below `margin_stop` the null space also moves the
         // centre of mass toward the inside of the support's nearest edge.
-        let support = model.support_from_rear(self.ws, m.psi, st_w_r, n_h);
+        let support = model.support_from_rear(self.ws, m.psi, st_w_r);
         if let Some(boost) = self.support_in_null_space(&pinv, &rates, support.0, support.2) {
             l += boost;
             (rates, pinv) = solve(j_h, 3, &y, &l)?;

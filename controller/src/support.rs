@@ -77,7 +77,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         (Some(margin), least, inward)
     }
 
-    /// The support of wheels `i_re..=n` on the rear plane with wheel `n_h`
+    /// The support of wheels `n_h..=n` on the rear plane with wheel `n_h`
     /// at `w_r` and the joints at `psi`, as the head adaptive motion holds
     /// the robot: the margin, the least load and the nearest edge's inward
     /// normal. Leaves the statics (with `d com / d psi`) in `ws.statics`.
@@ -86,19 +86,12 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         ws: &mut Workspace<N, NJ, MC>,
         psi: [f64; NJ],
         w_r: [f64; 3],
-        i_re: usize,
     ) -> (f64, Option<f64>, Option<Vector2<f64>>) {
-        let state = State {
-            w_h: [0.0; 3],
-            psi,
-            p_front: self.terrain.p_front,
-            theta_front: self.terrain.theta_front,
-            redundancy: self.params.redundancy(),
-            w_r,
-        };
+        let state = self.state([0.0; 3], psi, w_r, None);
         self.robot
             .evaluate_statics_from_rear(&state, &mut ws.statics);
-        self.support_of(ws, |k| (k >= i_re).then(Vector3::z))
+        let n_h = self.geometry().head_adaptive_wheels;
+        self.support_of(ws, |k| (k >= n_h).then(Vector3::z))
     }
 
     /// The support margin, the least load on a wheel pair and the nearest
