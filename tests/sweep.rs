@@ -64,10 +64,11 @@ fn the_sensed_ci_family_passes_every_bar() {
     std::fs::remove_dir_all(&out).ok();
 }
 
-/// A family whose one run tips the robot and puts its tail link into the
-/// step (a 3.65 cm step rolled -0.136 rad, its edge yawed by -0.31 rad, the
-/// robot 0.73 m before it and heading 0.50 rad off its normal: run 97 of
-/// families/paper_up.toml) passes 0 % of its runs: the command exits
+/// A family whose one run puts links into the corner of a step down and
+/// narrows the support below the bar (a 7.2 cm step down rolled 0.145 rad
+/// and pitched -0.135 rad, its edge yawed by -0.28 rad, the seven-wheel
+/// robot 1.28 m before it and heading -0.48 rad off its normal: run 132 of
+/// families/n7.toml with seed 2) passes 0 % of its runs: the command exits
 /// non-zero, names the missed bars in the table and says the rate was below
 /// the family's.
 #[test]
@@ -77,9 +78,9 @@ fn a_family_below_its_pass_rate_fails_the_command() {
     let family = dir.join("family.toml");
     std::fs::write(
         &family,
-        "scenario = \"scenarios/paper_any.toml\"\noutput = \"unused\"\npass_rate = 0.5\n\
-         [[terrain]]\nheight = 0.0365\nroll = -0.1360\npitch = 0.0966\nedge_yaw = -0.3073\n\
-         distance = 0.727\nheading = 0.5007\n",
+        "scenario = \"scenarios/n7_any.toml\"\noutput = \"unused\"\npass_rate = 0.5\n\
+         [[terrain]]\nheight = -0.0716\nroll = 0.1453\npitch = -0.1349\nedge_yaw = -0.2758\n\
+         distance = 1.281\nheading = -0.4775\n",
     )
     .unwrap();
     let o = sweep(family.to_str().unwrap(), &dir.join("out"));
@@ -240,6 +241,62 @@ fn the_landing_row_takes_nothing_from_the_papers_rows() {
     assert!(while_landing.len() > 100, "the landing row never acted");
     let lowest = while_landing.iter().copied().fold(f64::INFINITY, f64::min);
     assert!(lowest > 0.05, "the paper's rows near singular: {lowest}");
+}
+
+/// A 4.6 cm step up at the edge's point ahead of the start, rolled -0.143
+/// rad and yawed 0.223 rad, met 23° off its normal (run 23 of
+/// families/paper_up.toml with seed 2). Where the robot crosses, the roll
+/// has turned the step into a 4-15 mm step down: each front-end transition
+/// lowers the next wheel onto the front plane's extension while it is still
+/// behind the edge, below the rear plane. The tail went 9.7 mm into the rear
+/// plane and the robot tipped. The corner floor takes the `c_psi_1` row's
+/// place there as before a step down, so the wheel waits above the rear
+/// plane until it is past the edge, and the run passes every bar.
+#[test]
+fn the_corner_floor_holds_a_wheel_over_the_rear_plane_where_a_rolled_step_turns_down() {
+    let log = passing_run(
+        "twisted-edge",
+        "scenarios/paper_any.toml",
+        "height = 0.0463\nroll = -0.1430\npitch = 0.1412\nedge_yaw = 0.2234\n\
+         distance = 0.647\nheading = 0.3984\n",
+    );
+    let transition = cells_in_phase(&log, "front_transition", "straddle");
+    let floor = cells_in_phase(&log, "corner_floor", "straddle");
+    let held = transition
+        .iter()
+        .zip(&floor)
+        .filter(|(t, f)| **t == "1" && **f == "1")
+        .count();
+    assert!(
+        held > 100,
+        "the floor held {held} cycles of a front-end transition"
+    );
+}
+
+/// A 4.5 cm step up at `p_front`, rolled -0.14 rad, met 23° off its normal
+/// (run 91 of families/paper_up.toml with seed 2). The head adaptive motion
+/// lands the head 6.6 cm behind the edge on the front plane's extension,
+/// 11 mm above the rear plane; (46) swung toward `+y_f` would then carry it
+/// 17 cm along the edge, to where the roll has taken the extension below
+/// the rear plane: the head went 21 mm into it. The swing starts toward
+/// `-y_f` instead, where the step is higher, and the run passes every bar.
+#[test]
+fn the_swing_starts_toward_the_higher_step_where_the_other_side_takes_the_head_into_the_rear_plane()
+{
+    let log = passing_run(
+        "swing-side",
+        "scenarios/paper_any.toml",
+        "height = 0.0451\nroll = -0.1405\npitch = 0.0825\nedge_yaw = 0.1582\n\
+         distance = 0.991\nheading = 0.3993\n",
+    );
+    let y = column_in_phase(&log, "y_hd_m", "straddle");
+    // 10 s of straddling: (46) has swung by A sin(2 pi 10 / T) = 0.16 m
+    assert!(
+        y[200] < y[0] - 0.1,
+        "the swing went from {} to {}",
+        y[0],
+        y[200]
+    );
 }
 
 /// The numbers in column `name` in the cycles of `phase` in `log`.

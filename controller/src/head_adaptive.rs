@@ -143,6 +143,10 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         let floored = over_rear && z_next < floor;
         let mut rows = 3;
         if floored {
+            // d_1 is the height over the front plane, nearly the floor's own
+            // row: where d_1 is ahead of its ramp, its feedback would lower
+            // the head against the floor
+            y[0] = y[0].max(r_hd_dot[0]);
             j_h.set_row(rows, &head.j_z.transpose());
             y[rows] = floor_rate(head.z - floor, p.dt, k[0]);
             rows += 1;

@@ -132,7 +132,11 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             r_ramp: Ramp::new([0.0; 3], [0.0; 3], t, 0.0),
             psi_ramp: Ramp::new([0.0], [0.0], t, 0.0),
             lift_since: t,
-            swing: SwingClock::new(),
+            swing: SwingClock::toward(crate::target::swing_side(
+                &self.model.params,
+                &self.model.front,
+                w_h,
+            )),
         };
         self.restart_r_ramp(&mut st, w_h)?;
         Ok(st)
@@ -465,6 +469,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
                 g_wf,
                 g_psi,
                 dependent: false,
+                over_lower: false,
             }
         };
         let gradient = |i: usize| {
@@ -478,7 +483,11 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         let last = 2 * dims.n_c - 2;
         let mut worst: Option<FloorRow<MC>> = None;
         // over a step up the landing row keeps the link behind a landing
-        // wheel off the corner itself, and gives way to nothing
+        // wheel off the corner itself, and gives way to nothing, but over a
+        // point behind the edge where the front plane's extension lies below
+        // the rear plane (a rolled edge whose step changes sign along it):
+        // c_psi_1 -> 0 would lower that point onto the extension, into the
+        // rear plane
         let step_down = crate::approach::is_step_down(front);
         let mut consider = |c: FloorRow<MC>| {
             // only a height this cycle would take below its floor can be the row
@@ -492,7 +501,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
                 dependent: free < INDEPENDENT * c.g_psi.norm(),
                 ..c
             };
-            if c.dependent && (task.psi_row.is_none() || !step_down) {
+            if c.dependent && (task.psi_row.is_none() || !(step_down || c.over_lower)) {
                 return;
             }
             if worst.as_ref().is_none_or(|w| c.gap < w.gap) {
@@ -506,28 +515,28 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
                 // the crossing of the edge
                 let s = -xb / (xa - xb);
                 let crossing = pb + (pa - pb) * s;
-                let corner = front.height_above(crossing.x, crossing.y).max(0.0);
+                let beside = front.height_above(crossing.x, crossing.y);
+                let corner = beside.max(0.0);
                 let ((wa, ca), (wb, cb)) = (gradient(i), gradient(i + 1));
                 let g_wf = wb * (1.0 - s) + wa * s;
-                consider(candidate(
-                    crossing.z,
-                    corner + r_w,
-                    g_wf,
-                    cb * (1.0 - s) + ca * s,
-                ));
+                consider(FloorRow {
+                    over_lower: beside < 0.0,
+                    ..candidate(crossing.z, corner + r_w, g_wf, cb * (1.0 - s) + ca * s)
+                });
             }
         }
         // every point between the resting ends, over the plane it is over
         let top = if dims.r_len > 0 { last - 1 } else { last };
         for i in 1..=top {
             let p = point(i);
-            let plane = if front.x_of(&p) < 0.0 {
-                0.0
-            } else {
-                front.height_above(p.x, p.y)
-            };
+            let beside = front.height_above(p.x, p.y);
+            let behind = front.x_of(&p) < 0.0;
+            let plane = if behind { 0.0 } else { beside };
             let (w, c) = gradient(i);
-            consider(candidate(p.z, plane + r_w, w, c));
+            consider(FloorRow {
+                over_lower: behind && beside < 0.0,
+                ..candidate(p.z, plane + r_w, w, c)
+            });
         }
         let Some(FloorRow {
             gap: _,
@@ -536,15 +545,16 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             g_wf,
             g_psi,
             dependent,
+            ..
         }) = worst
         else {
             return false;
         };
         let target = floor_rate(z - floor, horizon, model.params.k_c[0]);
-        // before a step down a height c_psi_1 fixes takes that row's place
-        // (the clearance is the bar, the landing row a means to it); another
-        // is added only while (31) keeps a solution (no more rows than
-        // connection joints): else the floor gives way to r and D
+        // a height c_psi_1 fixes takes that row's place (the clearance is the
+        // bar, the landing row a means to it); another is added only while
+        // (31) keeps a solution (no more rows than connection joints): else
+        // the floor gives way to r and D
         let row = match task.psi_row {
             Some(row) if dependent => row,
             _ if task.rows < ROWS && task.rows < dims.m_c => {
@@ -570,6 +580,8 @@ struct FloorRow<const MC: usize> {
     g_psi: SMatrix<f64, 1, MC>,
     /// Within the span of the task's other rows (see [`INDEPENDENT`]).
     dependent: bool,
+    /// Over the rear plane where the front plane's extension lies below it.
+    over_lower: bool,
 }
 
 /// The straddle law's task: `H3~` with its active rows, the right-hand side
