@@ -64,13 +64,12 @@ fn the_sensed_ci_family_passes_every_bar() {
     std::fs::remove_dir_all(&out).ok();
 }
 
-/// A family whose one run puts links into the corner of a step down and
-/// narrows the support below the bar (a 7.2 cm step down rolled 0.145 rad
-/// and pitched -0.135 rad, its edge yawed by -0.28 rad, the seven-wheel
-/// robot 1.28 m before it and heading -0.48 rad off its normal: run 132 of
-/// families/n7.toml with seed 2) passes 0 % of its runs: the command exits
-/// non-zero, names the missed bars in the table and says the rate was below
-/// the family's.
+/// A family whose one run binds a joint limit and puts a link into the
+/// terrain (an 11.8 cm step up rolled 0.115 rad and pitched 0.051 rad, its
+/// edge yawed by 0.148 rad, the seven-wheel robot 1.40 m before it and
+/// heading 0.31 rad off its normal: run 184 of families/n7.toml, seed 1)
+/// passes 0 % of its runs: the command exits non-zero, names the missed
+/// bars in the table and says the rate was below the family's.
 #[test]
 fn a_family_below_its_pass_rate_fails_the_command() {
     let dir = std::env::temp_dir().join(format!("snakecross-sweep-fail-{}", std::process::id()));
@@ -79,8 +78,8 @@ fn a_family_below_its_pass_rate_fails_the_command() {
     std::fs::write(
         &family,
         "scenario = \"scenarios/n7_any.toml\"\noutput = \"unused\"\npass_rate = 0.5\n\
-         [[terrain]]\nheight = -0.0716\nroll = 0.1453\npitch = -0.1349\nedge_yaw = -0.2758\n\
-         distance = 1.281\nheading = -0.4775\n",
+         [[terrain]]\nheight = 0.1177\nroll = 0.1148\npitch = 0.0513\nedge_yaw = 0.1480\n\
+         distance = 1.395\nheading = 0.3099\n",
     )
     .unwrap();
     let o = sweep(family.to_str().unwrap(), &dir.join("out"));
@@ -93,7 +92,7 @@ fn a_family_below_its_pass_rate_fails_the_command() {
     let table = std::fs::read_to_string(dir.join("out/sweep.csv")).unwrap();
     let row = table.lines().nth(1).unwrap();
     assert!(
-        row.contains("clearance") && row.contains("support"),
+        row.contains("clearance") && row.contains("joint_limit"),
         "{row}"
     );
     std::fs::remove_dir_all(&dir).ok();
@@ -270,6 +269,43 @@ fn the_corner_floor_holds_a_wheel_over_the_rear_plane_where_a_rolled_step_turns_
     assert!(
         held > 100,
         "the floor held {held} cycles of a front-end transition"
+    );
+}
+
+/// A 7.2 cm step down rolled 0.145 rad and pitched -0.135 rad, its edge
+/// yawed by -0.28 rad, the seven-wheel robot 1.28 m before it and heading
+/// -0.48 rad off its normal (run 132 of families/n7.toml with seed 2). As a
+/// front-end transition lowers wheel 2, the corner floor holds the link
+/// behind it off the corner. When its row took `c_psi_1`'s place,
+/// `H3-tilde`'s smallest singular value fell to 0.03, the damping left `r`
+/// unmet, link 8 went 3.4 mm into the corner and the robot tipped for a
+/// cycle. Met through `c_psi_1`'s rate, the floor leaves the task's rows as
+/// they are: no floored cycle of a front-end transition is damped, and the
+/// run passes every bar, the support margin among them.
+#[test]
+fn the_corner_floor_acts_through_c_psi_1s_rate_without_damping_the_task() {
+    let log = passing_run(
+        "floor-rate",
+        "scenarios/n7_any.toml",
+        "height = -0.0716\nroll = 0.1453\npitch = -0.1349\nedge_yaw = -0.2758\n\
+         distance = 1.281\nheading = -0.4775\n",
+    );
+    let transition = cells_in_phase(&log, "front_transition", "straddle");
+    let floor = cells_in_phase(&log, "corner_floor", "straddle");
+    let damping = column_in_phase(&log, "damping", "straddle");
+    let floored: Vec<f64> = (0..transition.len())
+        .filter(|&i| transition[i] == "1" && floor[i] == "1")
+        .map(|i| damping[i])
+        .collect();
+    assert!(
+        floored.len() > 20,
+        "the floor acted {} cycles",
+        floored.len()
+    );
+    assert!(
+        floored.iter().all(|&d| d == 0.0),
+        "damped floored cycles: {}",
+        floored.iter().filter(|&&d| d > 0.0).count()
     );
 }
 

@@ -277,7 +277,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         let solve = |task: &StraddleTask<MC>| prioritized_solve(task, &l, p);
         let mut task = self.task(st, &v, &psi_f);
         let (mut psi_c, mut pinv, mut damping) = solve(&task)?;
-        let floored = self.corner_floor(&v, &psi_f, &psi_c, &pinv, &mut task);
+        let floored = self.corner_floor(&v, &psi_f, &psi_c, &pinv, &mut task, solve);
         if floored {
             (psi_c, pinv, damping) = solve(&task)?;
         }
@@ -443,6 +443,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         psi_c: &SVector<f64, MC>,
         pinv: &DampedPinv<MC>,
         task: &mut StraddleTask<MC>,
+        solve: impl Fn(&StraddleTask<MC>) -> Result<Solved<MC>, ControlError>,
     ) -> bool {
         let (model, b) = (self.model, &self.ws.bundle);
         let dims = b.dims;
@@ -551,10 +552,22 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             return false;
         };
         let target = floor_rate(z - floor, horizon, model.params.k_c[0]);
-        // a height c_psi_1 fixes takes that row's place (the clearance is the
-        // bar, the landing row a means to it); another is added only while
-        // (31) keeps a solution (no more rows than connection joints): else
-        // the floor gives way to r and D
+        // a height c_psi_1 fixes is met through c_psi_1's rate (the clearance
+        // is the bar, the landing row's target a means to it): the rows stay
+        // as they are, so H3-tilde keeps its conditioning (in its place, the
+        // floor's row, a lever arm of a link's length, brought the damping on
+        // and left r unmet)
+        if let (Some(row), true) = (task.psi_row.filter(|&r| r < task.primary), dependent) {
+            let rate = (g_wf * w_f_dot)[0] + (g_psi * psi_c)[0];
+            if let Some(rhs) = c_psi_1_rhs_for_rate(task, row, &g_psi, psi_c, target - rate, &solve)
+            {
+                task.rhs[row] = rhs;
+                return true;
+            }
+        }
+        // a height c_psi_1 fixes but does not move takes that row's place;
+        // another is added only while (31) keeps a solution (no more rows
+        // than connection joints): else the floor gives way to r and D
         let row = match task.psi_row {
             Some(row) if dependent => row,
             _ if task.rows < ROWS && task.rows < dims.m_c => {
@@ -568,6 +581,34 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         true
     }
 }
+
+/// The least rate of a floored height per unit rate of `c_psi_1` \[m/rad\]
+/// for the floor to act through `c_psi_1`'s rate: a link's lever arm is
+/// 0.09 m; below a centimetre the height hangs on `r` and `D`, not on it.
+const RESPONSE_MIN: f64 = 0.01;
+
+/// The right-hand side of `c_psi_1`'s row (`row`) that changes a floored
+/// height's rate by `change`, the other rows' held: `psi_c` is affine in
+/// the right-hand side of (31), so one probe solve gives the height's rate
+/// per unit of the row's. `None` where the height barely moves with it
+/// ([`RESPONSE_MIN`]).
+fn c_psi_1_rhs_for_rate<const MC: usize>(
+    task: &StraddleTask<MC>,
+    row: usize,
+    g_psi: &SMatrix<f64, 1, MC>,
+    psi_c: &SVector<f64, MC>,
+    change: f64,
+    solve: impl Fn(&StraddleTask<MC>) -> Result<Solved<MC>, ControlError>,
+) -> Option<f64> {
+    let mut probe = *task;
+    probe.rhs[row] += 1.0;
+    let (psi_probe, _, _) = solve(&probe).ok()?;
+    let response = (g_psi * (psi_probe - psi_c))[0];
+    (response.abs() >= RESPONSE_MIN).then(|| task.rhs[row] + change / response)
+}
+
+/// `psi_c` of (31), the factorisation of its paper rows and the damping used.
+type Solved<const MC: usize> = (SVector<f64, MC>, DampedPinv<MC>, f64);
 
 /// A candidate row of the corner floor: its height `z` now, its `floor`,
 /// by how much this cycle's motion would leave it below (`gap < 0`), and
@@ -586,6 +627,7 @@ struct FloorRow<const MC: usize> {
 
 /// The straddle law's task: `H3~` with its active rows, the right-hand side
 /// `y - H1~ v - H2~ psi_f` of (31), and the interpolated `r_d`.
+#[derive(Clone, Copy)]
 struct StraddleTask<const MC: usize> {
     h3: Task<MC>,
     rows: usize,
@@ -611,7 +653,7 @@ fn prioritized_solve<const MC: usize>(
     task: &StraddleTask<MC>,
     l: &SVector<f64, MC>,
     p: &crate::Params,
-) -> Result<(SVector<f64, MC>, DampedPinv<MC>, f64), ControlError> {
+) -> Result<Solved<MC>, ControlError> {
     let factor = |h: Task<MC>, rows: usize| {
         DampedPinv::<MC>::new(h, rows, p.dls_threshold, p.dls_max_damping)
             .map_err(|_| ControlError::Numerical("H3-tilde"))
@@ -667,6 +709,43 @@ mod tests {
             r_d: [0.0; 3],
             psi_row: None,
         }
+    }
+
+    /// A height with gradient `g = [0.5, 0.09, 0]` under the rows `x = 1`
+    /// (r), `y = c` (c_psi_1) and `z = 0` (D): with x held, its rate moves
+    /// by 0.09 per unit of c, so raising it by 0.018 asks c for 0.2 more,
+    /// and the solve with that right-hand side gives the height that rate.
+    #[test]
+    fn the_floor_through_c_psi_1_asks_its_row_for_the_rate_that_meets_it() {
+        let p = crate::Params::condition1();
+        let l = SVector::<f64, 3>::new(0.0, 0.0, 0.3);
+        let solve = |t: &StraddleTask<3>| prioritized_solve(t, &l, &p);
+        let rows = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let t = task(&rows, &[1.0, -0.4, 0.0], 3);
+        let (psi, _, _) = solve(&t).unwrap();
+        let g = SMatrix::<f64, 1, 3>::new(0.5, 0.09, 0.0);
+        let rhs = c_psi_1_rhs_for_rate(&t, 1, &g, &psi, 0.018, solve).unwrap();
+        assert!((rhs - (-0.2)).abs() < 1e-12, "{rhs}");
+        let mut met = t;
+        met.rhs[1] = rhs;
+        let (psi_met, _, _) = solve(&met).unwrap();
+        let rate = |q: &SVector<f64, 3>| (g * q)[0];
+        assert!((rate(&psi_met) - rate(&psi) - 0.018).abs() < 1e-12);
+        assert!((psi_met[0] - 1.0).abs() < 1e-12 && psi_met[2].abs() < 1e-12);
+    }
+
+    /// A height that hangs on r alone (its gradient along x) is not met
+    /// through c_psi_1: it would ask c_psi_1 for rates without bound.
+    #[test]
+    fn a_height_c_psi_1_barely_moves_is_not_floored_through_it() {
+        let p = crate::Params::condition1();
+        let l = SVector::<f64, 3>::zeros();
+        let solve = |t: &StraddleTask<3>| prioritized_solve(t, &l, &p);
+        let rows = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let t = task(&rows, &[1.0, -0.4, 0.0], 3);
+        let (psi, _, _) = solve(&t).unwrap();
+        let g = SMatrix::<f64, 1, 3>::new(0.09, RESPONSE_MIN / 2.0, 0.0);
+        assert_eq!(c_psi_1_rhs_for_rate(&t, 1, &g, &psi, 0.018, solve), None);
     }
 
     /// A further row that contradicts the paper's leaves them met exactly
