@@ -428,7 +428,8 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
     /// well, and the link between them goes through the corner. Where this
     /// cycle's motion would take the lowest of these below its floor within
     /// [`FLOOR_HORIZON`], its height becomes a row of the task, coming down
-    /// to the floor no faster than it would reach it in that time.
+    /// to the floor no faster than it would reach it in that time (or, for
+    /// a height `c_psi_1` alone moves, the rate asked of `c_psi_1`'s row).
     ///
     /// The centre line is the polyline of the generated wheel centres `c_p`
     /// and yaw joints `c_m`. Between points `a` (the front plane's side) and
@@ -552,11 +553,13 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             return false;
         };
         let target = floor_rate(z - floor, horizon, model.params.k_c[0]);
-        // a height c_psi_1 fixes is met through c_psi_1's rate (the clearance
-        // is the bar, the landing row's target a means to it): the rows stay
-        // as they are, so H3-tilde keeps its conditioning (in its place, the
-        // floor's row, a lever arm of a link's length, brought the damping on
-        // and left r unmet)
+        // in a front-end transition a height c_psi_1 fixes is met through
+        // c_psi_1's rate (the clearance is the bar, the ramp a means to it):
+        // the rows stay as they are, so H3-tilde keeps its conditioning,
+        // where the floor's row (a lever arm of a link's length) in c_psi_1's
+        // place brings the damping on and leaves r unmet. The landing row
+        // acts after the paper's rows, so its rate reaches the height only
+        // through their null space; there the row takes c_psi_1's place.
         if let (Some(row), true) = (task.psi_row.filter(|&r| r < task.primary), dependent) {
             let rate = (g_wf * w_f_dot)[0] + (g_psi * psi_c)[0];
             if let Some(rhs) = c_psi_1_rhs_for_rate(task, row, &g_psi, psi_c, target - rate, &solve)
