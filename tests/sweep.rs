@@ -309,6 +309,30 @@ fn the_corner_floor_acts_through_c_psi_1s_rate_without_damping_the_task() {
     );
 }
 
+/// A 7.8 cm step down rolled -0.134 rad, met 28° off its normal (run 76 of
+/// families/paper.toml with seed 1). In the first front-end transition the
+/// connection part's motion drags the rear end sideways, and the
+/// rear-plane part's yaw joint 11, which (32) alone moves, swung to its
+/// limit; the uniform scaling then stopped the robot there for good. The
+/// straddle's joint guard holds it at 0.9 `psi_lim` (1.414 rad) and the run
+/// passes every bar.
+#[test]
+fn the_straddle_joint_guard_keeps_a_rear_yaw_joint_off_its_limit() {
+    let log = passing_run(
+        "straddle-guard",
+        "scenarios/paper_any.toml",
+        "height = -0.0782\nroll = -0.1337\npitch = -0.0455\nedge_yaw = 0.0201\n\
+         distance = 1.151\nheading = 0.4950\n",
+    );
+    let joint_11 = column_in_phase(&log, "psi_11_rad", "straddle");
+    let largest = joint_11.iter().fold(0.0_f64, |a, q| a.max(q.abs()));
+    let guard = 0.9 * std::f64::consts::FRAC_PI_2;
+    assert!(
+        largest > guard - 0.01 && largest < guard + 1e-3,
+        "joint 11 reached {largest} rad"
+    );
+}
+
 /// A 4.5 cm step up at `p_front`, rolled -0.14 rad, met 23° off its normal
 /// (run 91 of families/paper_up.toml with seed 2). The head adaptive motion
 /// lands the head 6.6 cm behind the edge on the front plane's extension,

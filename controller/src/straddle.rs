@@ -281,6 +281,9 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         if floored {
             (psi_c, pinv, damping) = solve(&task)?;
         }
+        if self.joint_guard(st, &v, &psi_f, &psi_c, &mut task) {
+            (psi_c, pinv, damping) = solve(&task)?;
+        }
         // (32)
         let w_r_dot = b.je1 * v + b.je2 * psi_f + b.je3 * psi_c;
         let psi_r = triangular_solve(&b.a2, &b.b2, &w_r_dot, d.n_r);
@@ -584,6 +587,81 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         true
     }
 }
+
+impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>
+    Cycle<'_, R, N, NJ, MC>
+{
+    /// The straddle's joint guard: the joints whose rates follow from
+    /// `psi_c` (the connection part's, and the rear-plane part's yaw joints
+    /// of (32), which `w_r`'s motion drags along) have no term of their own
+    /// that keeps them off `psi_lim`, and one at its limit and commanded
+    /// further stops the whole motion for good (the uniform scaling of
+    /// `Model::apply_limits`). Where this cycle's motion would take one
+    /// past [`JOINT_GUARD`] `psi_lim` within [`FLOOR_HORIZON`], the one that
+    /// would pass it most becomes a row after the paper's, coming to that
+    /// angle no faster than it would reach it in that time, while (31)
+    /// keeps a solution (no more rows than connection joints). A rear yaw
+    /// joint's rate is `T_k (J_e1 v + J_e2 psi_f) + T_k J_e3 psi_c`, `T`
+    /// the triangular solve of (32). Returns whether the row was added.
+    fn joint_guard(
+        &self,
+        st: &Straddling,
+        v: &SVector<f64, 3>,
+        psi_f: &SVector<f64, N>,
+        psi_c: &SVector<f64, MC>,
+        task: &mut StraddleTask<MC>,
+    ) -> bool {
+        let (b, m, p) = (&self.ws.bundle, self.m, &self.model.params);
+        let d = b.dims;
+        if task.rows >= ROWS || task.rows >= d.m_c {
+            return false;
+        }
+        let guard = JOINT_GUARD * self.model.geometry().joint_limit;
+        let horizon = FLOOR_HORIZON.max(p.dt);
+        let past = |q: f64, rate: f64| (q + rate * horizon).abs() - guard;
+        // (joint index, how far past, gradient in psi_c, the rate's part outside psi_c)
+        let mut worst: Option<(usize, f64, SMatrix<f64, 1, MC>, f64)> = None;
+        let mut consider = |j: usize, rate: f64, g: SMatrix<f64, 1, MC>, rest: f64| {
+            let over = past(m.psi[j], rate);
+            if over > 0.0 && worst.as_ref().is_none_or(|w| over > w.1) {
+                worst = Some((j, over, g, rest));
+            }
+        };
+        let first_c = 2 * st.i_fe - 1; // 0-based index of the first connection joint
+        for c in 0..d.m_c {
+            let mut g = SMatrix::<f64, 1, MC>::zeros();
+            g[c] = 1.0;
+            consider(first_c + c, psi_c[c], g, 0.0);
+        }
+        if st.i_re <= N {
+            let outside = triangular_solve(&b.a2, &b.b2, &(b.je1 * v + b.je2 * psi_f), d.n_r);
+            let mut through = SMatrix::<f64, N, MC>::zeros();
+            for c in 0..d.m_c {
+                let col = triangular_solve(&b.a2, &b.b2, &b.je3.column(c).into_owned(), d.n_r);
+                through.set_column(c, &col);
+            }
+            for k in 0..d.n_r {
+                let g = through.row(k).into_owned();
+                let rate = outside[k] + (g * psi_c)[0];
+                consider(2 * (st.i_re + k), rate, g, outside[k]);
+            }
+        }
+        let Some((j, _, g, rest)) = worst else {
+            return false;
+        };
+        let q = m.psi[j];
+        let target = -q.signum() * floor_rate(guard - q.abs(), horizon, p.k_c[0]);
+        let row = task.rows;
+        task.h3.set_row(row, &g);
+        task.rhs[row] = target - rest;
+        task.rows += 1;
+        true
+    }
+}
+
+/// The share of `psi_lim` the straddle's joint guard holds a joint at (as
+/// the head adaptive motion's).
+const JOINT_GUARD: f64 = 0.9;
 
 /// The least rate of a floored height per unit rate of `c_psi_1` \[m/rad\]
 /// for the floor to act through `c_psi_1`'s rate: a link's lever arm is
