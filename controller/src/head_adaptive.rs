@@ -6,7 +6,7 @@ use crate::messages::{Command, Phase, Status};
 use crate::model::Model;
 use crate::phase::{Cycle, PhaseState, Step};
 use crate::pinv::{DampedPinv, R as ROWS};
-use crate::target::{Ramp, floor_rate};
+use crate::target::{JOINT_GUARD, Ramp, floor_rate, guard_rate};
 use kinematics::RobotKinematics;
 use nalgebra::{SMatrix, SVector};
 
@@ -18,10 +18,6 @@ pub(crate) const HEAD_FLOOR: f64 = 0.001;
 /// The share of the joint speed limit the support's null-space term of the
 /// head adaptive motion may take from any joint.
 const SUPPORT_RATE_SHARE: f64 = 0.25;
-
-/// The share of `psi_lim` a joint of the head adaptive motion is held at
-/// (the joint guard of `head_adaptive_command`).
-const JOINT_GUARD: f64 = 0.9;
 
 /// The head adaptive motion's state.
 #[derive(Clone, Copy, Debug)]
@@ -173,7 +169,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             row[q] = 1.0;
             j_h.set_row(rows, &row);
             // the angle's rate from its margin's, inside the guard on its side
-            y[rows] = -m.psi[q].signum() * floor_rate(guard - m.psi[q].abs(), horizon, k[0]);
+            y[rows] = guard_rate(m.psi[q], guard, horizon, k[0]);
             rows += 1;
             (rates, pinv) = solve(j_h, rows, &y, &l)?;
         }

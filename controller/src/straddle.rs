@@ -6,7 +6,9 @@ use crate::messages::{Command, ConnectionVariable, Phase, Status};
 use crate::model::{Model, triangular_solve};
 use crate::phase::{Cycle, OnFront, PhaseState, Step};
 use crate::pinv::{DampedPinv, R as ROWS, condition_from_gram};
-use crate::target::{Ramp, SwingClock, angle_error, floor_rate, head_trajectory};
+use crate::target::{
+    JOINT_GUARD, Ramp, SwingClock, angle_error, floor_rate, guard_rate, head_trajectory,
+};
 use kinematics::{Config, RobotKinematics};
 use nalgebra::{Matrix3, RowVector3, SMatrix, SVector};
 
@@ -649,19 +651,13 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         let Some((j, _, g, rest)) = worst else {
             return false;
         };
-        let q = m.psi[j];
-        let target = -q.signum() * floor_rate(guard - q.abs(), horizon, p.k_c[0]);
         let row = task.rows;
         task.h3.set_row(row, &g);
-        task.rhs[row] = target - rest;
+        task.rhs[row] = guard_rate(m.psi[j], guard, horizon, p.k_c[0]) - rest;
         task.rows += 1;
         true
     }
 }
-
-/// The share of `psi_lim` the straddle's joint guard holds a joint at (as
-/// the head adaptive motion's).
-const JOINT_GUARD: f64 = 0.9;
 
 /// The least rate of a floored height per unit rate of `c_psi_1` \[m/rad\]
 /// for the floor to act through `c_psi_1`'s rate: a link's lever arm is

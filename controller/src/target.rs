@@ -208,6 +208,16 @@ pub fn swing_side(p: &Params, front: &FrontPlane<f64>, w_h0: [f64; 3]) -> f64 {
     }
 }
 
+/// The share of `psi_lim` the joint guards hold a joint at (the head
+/// adaptive motion's and the straddle's).
+pub(crate) const JOINT_GUARD: f64 = 0.9;
+
+/// The rate a joint guard's row asks of joint angle `q`: its margin inside
+/// `guard` (on its own side) comes down no faster than [`floor_rate`] allows.
+pub(crate) fn guard_rate(q: f64, guard: f64, horizon: f64, gain: f64) -> f64 {
+    -q.signum() * floor_rate(guard - q.abs(), horizon, gain)
+}
+
 /// The rate a floor's row asks of `margin`, a height above its floor (or an
 /// angle inside its bound): above it, to come down to the floor no faster
 /// than it would reach it in `horizon`; below it, back up at `gain`.
