@@ -621,35 +621,43 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         let guard = JOINT_GUARD * self.model.geometry().joint_limit;
         let horizon = FLOOR_HORIZON.max(p.dt);
         let past = |q: f64, rate: f64| (q + rate * horizon).abs() - guard;
-        // (joint index, how far past, gradient in psi_c, the rate's part outside psi_c)
-        let mut worst: Option<(usize, f64, SMatrix<f64, 1, MC>, f64)> = None;
-        let mut consider = |j: usize, rate: f64, g: SMatrix<f64, 1, MC>, rest: f64| {
+        // the joint that would pass the guard most: (joint index, how far
+        // past, its connection joint or rear-plane part's yaw joint)
+        let mut worst: Option<(usize, f64, Guarded)> = None;
+        let mut consider = |j: usize, rate: f64, which: Guarded| {
             let over = past(m.psi[j], rate);
             if over > 0.0 && worst.as_ref().is_none_or(|w| over > w.1) {
-                worst = Some((j, over, g, rest));
+                worst = Some((j, over, which));
             }
         };
         let first_c = 2 * st.i_fe - 1; // 0-based index of the first connection joint
         for c in 0..d.m_c {
-            let mut g = SMatrix::<f64, 1, MC>::zeros();
-            g[c] = 1.0;
-            consider(first_c + c, psi_c[c], g, 0.0);
+            consider(first_c + c, psi_c[c], Guarded::Connection(c));
         }
         if st.i_re <= N {
-            let outside = triangular_solve(&b.a2, &b.b2, &(b.je1 * v + b.je2 * psi_f), d.n_r);
-            let mut through = SMatrix::<f64, N, MC>::zeros();
-            for c in 0..d.m_c {
-                let col = triangular_solve(&b.a2, &b.b2, &b.je3.column(c).into_owned(), d.n_r);
-                through.set_column(c, &col);
-            }
+            let w_r_dot = b.je1 * v + b.je2 * psi_f + b.je3 * psi_c;
+            let psi_r = triangular_solve(&b.a2, &b.b2, &w_r_dot, d.n_r);
             for k in 0..d.n_r {
-                let g = through.row(k).into_owned();
-                let rate = outside[k] + (g * psi_c)[0];
-                consider(2 * (st.i_re + k), rate, g, outside[k]);
+                consider(2 * (st.i_re + k), psi_r[k], Guarded::Rear(k));
             }
         }
-        let Some((j, _, g, rest)) = worst else {
+        let Some((j, _, which)) = worst else {
             return false;
+        };
+        // its gradient in psi_c and the part of its rate outside psi_c
+        let mut g = SMatrix::<f64, 1, MC>::zeros();
+        let rest = match which {
+            Guarded::Connection(c) => {
+                g[c] = 1.0;
+                0.0
+            }
+            Guarded::Rear(k) => {
+                for c in 0..d.m_c {
+                    let col = triangular_solve(&b.a2, &b.b2, &b.je3.column(c).into_owned(), d.n_r);
+                    g[c] = col[k];
+                }
+                triangular_solve(&b.a2, &b.b2, &(b.je1 * v + b.je2 * psi_f), d.n_r)[k]
+            }
         };
         let row = task.rows;
         task.h3.set_row(row, &g);
@@ -657,6 +665,14 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         task.rows += 1;
         true
     }
+}
+
+/// A joint the straddle's guard may hold: the `c`-th connection joint, or
+/// the `k`-th yaw joint of the rear-plane part.
+#[derive(Clone, Copy)]
+enum Guarded {
+    Connection(usize),
+    Rear(usize),
 }
 
 /// The least rate of a floored height per unit rate of `c_psi_1` \[m/rad\]
