@@ -283,12 +283,16 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         if floored {
             (psi_c, pinv, damping) = solve(&task)?;
         }
-        if self.joint_guard(st, &v, &psi_f, &psi_c, &mut task) {
-            (psi_c, pinv, damping) = solve(&task)?;
-        }
         // (32)
-        let w_r_dot = b.je1 * v + b.je2 * psi_f + b.je3 * psi_c;
-        let psi_r = triangular_solve(&b.a2, &b.b2, &w_r_dot, d.n_r);
+        let rear_rates = |psi_c: &SVector<f64, MC>| {
+            let w_r_dot = b.je1 * v + b.je2 * psi_f + b.je3 * psi_c;
+            triangular_solve(&b.a2, &b.b2, &w_r_dot, d.n_r)
+        };
+        let mut psi_r = rear_rates(&psi_c);
+        if self.joint_guard(st, &v, &psi_f, &psi_c, &psi_r, &mut task) {
+            (psi_c, pinv, damping) = solve(&task)?;
+            psi_r = rear_rates(&psi_c);
+        }
         let psi_dot = self.joint_rates(st, &psi_f, &psi_c, &psi_r);
         let b = &self.ws.bundle;
         let mut status = Status::new(Phase::Straddle);
@@ -603,14 +607,16 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
     /// would pass it most becomes a row after the paper's, coming to that
     /// angle no faster than it would reach it in that time, while (31)
     /// keeps a solution (no more rows than connection joints). A rear yaw
-    /// joint's rate is `T_k (J_e1 v + J_e2 psi_f) + T_k J_e3 psi_c`, `T`
-    /// the triangular solve of (32). Returns whether the row was added.
+    /// joint's rate is `psi_r`'s of (32) for this `psi_c`, `T_k (J_e1 v +
+    /// J_e2 psi_f) + T_k J_e3 psi_c` with `T` the triangular solve of (32).
+    /// Returns whether the row was added.
     fn joint_guard(
         &self,
         st: &Straddling,
         v: &SVector<f64, 3>,
         psi_f: &SVector<f64, N>,
         psi_c: &SVector<f64, MC>,
+        psi_r: &SVector<f64, N>,
         task: &mut StraddleTask<MC>,
     ) -> bool {
         let (b, m, p) = (&self.ws.bundle, self.m, &self.model.params);
@@ -635,8 +641,6 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             consider(first_c + c, psi_c[c], Guarded::Connection(c));
         }
         if st.i_re <= N {
-            let w_r_dot = b.je1 * v + b.je2 * psi_f + b.je3 * psi_c;
-            let psi_r = triangular_solve(&b.a2, &b.b2, &w_r_dot, d.n_r);
             for k in 0..d.n_r {
                 consider(2 * (st.i_re + k), psi_r[k], Guarded::Rear(k));
             }
