@@ -333,6 +333,39 @@ fn the_straddle_joint_guard_keeps_a_rear_yaw_joint_off_its_limit() {
     );
 }
 
+/// A 3.2 cm step up rolled -0.128 rad and pitched -0.144 rad, its edge
+/// yawed 0.33 rad, for the seven-wheel robot (run 47 of families/n7.toml
+/// with seed 10). The head adaptive motion ends with the head 5.7 cm
+/// behind the edge, and the front hangs from wheel 3 for 24 s while the
+/// head carries wheel 1 to the edge. Governed on the present margin, the
+/// swing slowed only once that margin was small; running it back then
+/// whipped the rear part's yaw joints, the margin fell to 8.3 mm just
+/// before wheel 1 landed, and joint 11 then bound its limit. Governed on
+/// the margin predicted for the landing, the run passes every bar (margin
+/// at least 10 mm).
+#[test]
+fn the_governor_slows_the_swing_for_the_margin_predicted_at_the_landing() {
+    let log = passing_run(
+        "lookahead",
+        "scenarios/n7_any.toml",
+        "height = 0.03169223060888537\nroll = -0.1281935336093221\n\
+         pitch = -0.1443169622623422\nedge_yaw = 0.33218188308717544\n\
+         distance = 0.7445746629124247\nheading = -0.1882384891443673\n",
+    );
+    let present = column_in_phase(&log, "support_margin_m", "straddle");
+    let governed = column_in_phase(&log, "governed_margin_m", "straddle");
+    assert_eq!(present.len(), governed.len());
+    let ahead = present
+        .iter()
+        .zip(&governed)
+        .filter(|&(p, g)| *g < *p - 0.005)
+        .count();
+    assert!(
+        ahead > 20,
+        "the look ahead lowered the margin in {ahead} cycles"
+    );
+}
+
 /// A 4.5 cm step up at `p_front`, rolled -0.14 rad, met 23° off its normal
 /// (run 91 of families/paper_up.toml with seed 2). The head adaptive motion
 /// lands the head 6.6 cm behind the edge on the front plane's extension,

@@ -77,6 +77,7 @@ use model::{Model, Workspace};
 use observer::JointObserver;
 pub use params::{Params, StepDown};
 use phase::{Approach, Cycle, PhaseState, Step};
+use target::MarginTrend;
 
 /// The controller for robot `R` (`N` wheels, `NJ` joints, `m_c <= MC`).
 #[derive(Clone)]
@@ -86,6 +87,8 @@ pub struct Controller<R, const N: usize, const NJ: usize, const MC: usize> {
     phase: PhaseState,
     observer: JointObserver<NJ>,
     feedback: HeadFeedback,
+    /// The support margin's trend, for the governor's look ahead.
+    trend: MarginTrend,
 }
 
 impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>
@@ -111,6 +114,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             phase: PhaseState::Approach(Approach::new()),
             observer: JointObserver::new(),
             feedback: HeadFeedback::default(),
+            trend: MarginTrend::default(),
         })
     }
 
@@ -193,7 +197,13 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
                 let y = self.model.front.rotation.column(1);
                 n.x * y.x + n.y * y.y
             });
-            self.phase.govern(&p, cmd.status.support_margin, sideways);
+            cmd.status.governed_margin = self.trend.governed(
+                &p,
+                cmd.status.support_margin,
+                cmd.status.landing_in,
+                cmd.status.switched,
+            );
+            self.phase.govern(&p, cmd.status.governed_margin, sideways);
         }
         self.observer.commanded(cmd.psi_dot);
         Ok(cmd)

@@ -176,6 +176,13 @@ record! {
         /// paper; below 1 the support governor slows it,
         /// [`crate::target::SwingClock`]); 1 where there is no swing.
         pub swing_rate: f64 => ["swing_rate"],
+        /// While the front-end wheel is cantilevered: the time it needs to
+        /// reach the edge at `v_p` \[s\]; none otherwise.
+        pub landing_in: Option<f64> => ["landing_in_s"],
+        /// The support margin the governor acts on \[m\]: while the
+        /// front-end wheel is cantilevered, the margin predicted for its
+        /// landing ([`crate::target::MarginTrend`]); otherwise `support_margin`.
+        pub governed_margin: Option<f64> => ["governed_margin_m"],
     }
 }
 
@@ -209,6 +216,8 @@ impl Status {
             support_margin: None,
             least_load: None,
             swing_rate: 1.0,
+            landing_in: None,
+            governed_margin: None,
         }
     }
 

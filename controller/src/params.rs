@@ -94,6 +94,13 @@ pub struct Params {
     /// `margin_go - margin_stop` below `margin_stop`); 0: no shift.
     #[cfg_attr(feature = "serde", serde(default = "default_support_shift"))]
     pub support_shift: f64,
+    /// While the front-end wheel is cantilevered the governor acts on the
+    /// margin predicted for its landing, at most this far ahead \[s\]: the
+    /// present margin plus its rate, where falling, times the time the
+    /// wheel needs to reach the edge at `v_p`
+    /// ([`crate::target::MarginTrend`]). 0: on the present margin.
+    #[cfg_attr(feature = "serde", serde(default = "default_margin_lookahead"))]
+    pub margin_lookahead: f64,
     /// Damped least squares: damping starts when the smallest singular value
     /// falls below `dls_threshold` and reaches `dls_max_damping` at zero.
     pub dls_threshold: f64,
@@ -164,6 +171,7 @@ impl Params {
             margin_go: default_margin_go(),
             margin_stop: default_margin_stop(),
             support_shift: default_support_shift(),
+            margin_lookahead: default_margin_lookahead(),
             dls_threshold: 0.05,
             dls_max_damping: 0.05,
             step_down: None,
@@ -264,6 +272,7 @@ impl Params {
             ("observer_warm_up", self.observer_warm_up),
             ("dls_max_damping", self.dls_max_damping),
             ("support_shift", self.support_shift),
+            ("margin_lookahead", self.margin_lookahead),
         ];
         for (name, v) in non_negative {
             if !(v.is_finite() && v >= 0.0) {
@@ -350,6 +359,12 @@ fn default_margin_go() -> f64 {
 
 fn default_margin_stop() -> f64 {
     0.03
+}
+
+/// The governor's look ahead: the time the front-end wheel takes over its
+/// last 5 cm to the edge at Table 1's `v_p` of 1 cm/s.
+fn default_margin_lookahead() -> f64 {
+    5.0
 }
 
 /// The governor's sideways shift: twice (46)'s sideways speed at most.

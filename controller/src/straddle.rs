@@ -315,6 +315,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         status.damping = damping;
         status.swing_rate = st.swing.rate;
         status.cantilevered = cantilevered(b);
+        status.landing_in = status.cantilevered.then(|| -b.w_f[0] / p.v_p);
         status.head_bias = self
             .feedback
             .offset(st.i_fe, p.head_feedback)

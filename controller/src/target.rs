@@ -136,6 +136,51 @@ impl SwingClock {
     }
 }
 
+/// The time constant of [`MarginTrend`]'s rate \[s\]: long against a
+/// control cycle and the joint noise's effect on the margin, short against
+/// the ten seconds or so a cantilevered front takes to narrow it.
+pub const MARGIN_RATE_TIME: f64 = 1.0;
+
+/// The support margin's trend, for the governor's look ahead: while the
+/// front-end wheel hangs before the edge the margin falls as the head
+/// carries it further out, and is smallest just before the wheel lands.
+/// Governed on the present margin, the swing slows only once that margin
+/// is already small, and turning it back then whips the rear-plane part
+/// (32) drags along; the margin predicted for the landing slows it while
+/// there is still room.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MarginTrend {
+    last: Option<f64>,
+    /// `d margin / dt`, low-passed over [`MARGIN_RATE_TIME`] \[m/s\].
+    pub rate: f64,
+}
+
+impl MarginTrend {
+    /// Take this cycle's margin (`restart`: the support changed this
+    /// cycle, a switch, so the margin's jump is no trend) and return the
+    /// margin the governor acts on: with the front-end wheel `landing_in`
+    /// seconds from the edge, the present one plus the rate, where
+    /// falling, times that time up to `margin_lookahead`.
+    pub fn governed(
+        &mut self,
+        p: &Params,
+        margin: Option<f64>,
+        landing_in: Option<f64>,
+        restart: bool,
+    ) -> Option<f64> {
+        match (margin, self.last) {
+            (Some(now), Some(last)) if !restart => {
+                let share = (p.dt / MARGIN_RATE_TIME).min(1.0);
+                self.rate += share * ((now - last) / p.dt - self.rate);
+            }
+            _ => self.rate = 0.0,
+        }
+        self.last = margin;
+        let ahead = landing_in.map_or(0.0, |t| t.clamp(0.0, p.margin_lookahead));
+        margin.map(|m| m + self.rate.min(0.0) * ahead)
+    }
+}
+
 impl Default for SwingClock {
     fn default() -> Self {
         Self::new()
@@ -331,6 +376,50 @@ mod tests {
         }
         assert_eq!(clock.tau, 0.0);
         assert_eq!(clock.rate, 0.0);
+    }
+
+    /// The trend by hand: a margin falling 2 mm/s gives a rate that nears
+    /// -2 mm/s as `1 - (1 - dt / MARGIN_RATE_TIME)^k`, and the governed
+    /// margin is the present one plus that rate times the time to the
+    /// landing, at most `margin_lookahead` ahead; with no wheel hanging, a
+    /// rising margin or a switch, the present one.
+    #[test]
+    fn the_governed_margin_looks_ahead_to_the_landing_while_the_margin_falls() {
+        let p = Params::condition1();
+        let share = p.dt / MARGIN_RATE_TIME;
+        let margin = |k: usize| 0.05 - 0.002 * p.dt * k as f64;
+        let mut trend = MarginTrend::default();
+        assert_eq!(
+            trend.governed(&p, Some(margin(0)), Some(3.0), false),
+            Some(margin(0))
+        );
+        for k in 1..=10 {
+            let governed = trend
+                .governed(&p, Some(margin(k)), Some(3.0), false)
+                .unwrap();
+            let rate = -0.002 * (1.0 - (1.0 - share).powi(k as i32));
+            assert!((trend.rate - rate).abs() < 1e-12, "{k}: {}", trend.rate);
+            assert!((governed - (margin(k) + 3.0 * rate)).abs() < 1e-12);
+        }
+        let far = trend
+            .governed(&p, Some(margin(11)), Some(60.0), false)
+            .unwrap();
+        assert!((far - (margin(11) + p.margin_lookahead * trend.rate)).abs() < 1e-12);
+        assert_eq!(
+            trend.governed(&p, Some(margin(12)), None, false),
+            Some(margin(12))
+        );
+        assert_eq!(trend.governed(&p, Some(0.01), Some(3.0), true), Some(0.01));
+        assert_eq!(trend.rate, 0.0);
+        assert_eq!(trend.governed(&p, Some(0.02), Some(3.0), false), Some(0.02));
+        assert!(trend.rate > 0.0);
+        assert_eq!(trend.governed(&p, None, Some(3.0), false), None);
+        let off = Params {
+            margin_lookahead: 0.0,
+            ..p
+        };
+        trend.governed(&off, Some(0.05), Some(3.0), false);
+        assert_eq!(trend.governed(&off, Some(0.0), Some(3.0), false), Some(0.0));
     }
 
     /// Below `margin_stop` the line of (46) shifts along the inward normal's
