@@ -366,6 +366,36 @@ fn the_governor_slows_the_swing_for_the_margin_predicted_at_the_landing() {
     );
 }
 
+/// A 4.4 cm step up pitched -0.111 rad and rolled 0.146 rad, its edge
+/// yawed 0.31 rad, met 28° off its normal, for the seven-wheel robot (run
+/// 52 of families/n7.toml with seed 6). Where the head adaptive motion
+/// lays the front part on the front plane's extension, the extension lies
+/// below the rear plane under wheel 1: laid on it, wheel 1 went 13.8 mm
+/// into the rear plane. The front tilt lays it on the plane turned about
+/// the head instead, by about 0.08 rad at the motion's end, and falls to
+/// nothing while the head carries wheel 1 toward the edge: the run passes
+/// every bar.
+#[test]
+fn the_front_tilt_keeps_wheel_1_above_the_rear_plane_where_the_extension_lies_below_it() {
+    let log = passing_run(
+        "front-tilt",
+        "scenarios/n7_any.toml",
+        "height = 0.0437\nroll = 0.1456\npitch = -0.1113\nedge_yaw = 0.3095\n\
+         distance = 1.156\nheading = -0.4887\n",
+    );
+    let ham = column_in_phase(&log, "front_tilt_rad", "head_adaptive");
+    let largest = ham.iter().copied().fold(0.0, f64::max);
+    assert!((0.05..0.2).contains(&largest), "largest tilt {largest}");
+    let straddle = column_in_phase(&log, "front_tilt_rad", "straddle");
+    let cantilevered = column_in_phase(&log, "cantilevered", "straddle");
+    let first_landing = cantilevered.iter().position(|&c| c == 0.0).unwrap();
+    assert!(
+        straddle[first_landing] == 0.0,
+        "tilt {} when wheel 1 lands",
+        straddle[first_landing]
+    );
+}
+
 /// A 4.5 cm step up at `p_front`, rolled -0.14 rad, met 23° off its normal
 /// (run 91 of families/paper_up.toml with seed 2). The head adaptive motion
 /// lands the head 6.6 cm behind the edge on the front plane's extension,

@@ -52,7 +52,11 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         let g = model.geometry();
         // V of the head adaptive motion: the lifting term (38) only (g1 = 0); the
         // joint-limit term would straighten the undulating front part and swing the head.
-        let mut s = model.state([0.0; 3], m.psi, st.w_r, None);
+        // r_h against the front plane turned about the head by the front
+        // tilt, which keeps wheel 1 above the rear plane (crate::front_tilt)
+        let w_h = Model::<R, N, NJ, MC>::head_pose(&model.front, m);
+        let (tilt, offset) = self.front_offset(1, w_h);
+        let mut s = model.state(w_h, m.psi, st.w_r, offset);
         s.redundancy.g1 = 0.0;
         model.robot.evaluate_head(&s, &mut self.ws.head);
         let r_h: [f64; 3] = self.ws.head.r_h.into();
@@ -79,7 +83,8 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             let straddle = self.enter_straddle(w_h, g.head_adaptive_wheels)?;
             return Ok(Step::Switch(PhaseState::Straddle(straddle)));
         }
-        let cmd = self.head_adaptive_command(&ramp, r_h, st.w_r)?;
+        let mut cmd = self.head_adaptive_command(&ramp, r_h, st.w_r)?;
+        cmd.status.front_tilt = tilt;
         Ok(Step::Command(cmd, PhaseState::HeadAdaptive(st)))
     }
 

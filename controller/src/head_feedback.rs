@@ -102,14 +102,18 @@ pub(crate) struct HeadFeedback {
 
 impl HeadFeedback {
     /// The model's head offset `[height, pitch, roll]` from the front plane
-    /// while the feedback is on (gain above 0, straddling with `i_fe = 1`): `[c, 0, 0]`.
-    pub fn offset(&self, i_fe: usize, gain: f64) -> Option<[f64; 3]> {
-        (i_fe == 1 && gain > 0.0).then_some([self.bias.c, 0.0, 0.0])
+    /// with wheel 1 the front-end wheel: `[c, tilt, 0]`, `c` while the
+    /// feedback is on (gain above 0), `tilt` the front tilt
+    /// ([`crate::front_tilt`]); none where both are off.
+    pub fn offset(&self, i_fe: usize, gain: f64, tilt: f64) -> Option<[f64; 3]> {
+        let height = if gain > 0.0 { self.bias.c } else { 0.0 };
+        (i_fe == 1 && (gain > 0.0 || tilt != 0.0)).then_some([height, tilt, 0.0])
     }
 
-    /// One update of `c` from this cycle's measurement while wheel 1 is
-    /// before the edge, `ws.bundle` being evaluated for `config` at the
-    /// present offset; then `ws.bundle` is evaluated at the new one.
+    /// One update of `c` from this cycle's measurement while wheel 1, the
+    /// front-end wheel, is before the edge, `ws.bundle` being evaluated
+    /// for `config` at the present offset (with the front tilt `tilt`);
+    /// then `ws.bundle` is evaluated at the new one.
     pub fn update<
         R: RobotKinematics<N, NJ, MC>,
         const N: usize,
@@ -122,9 +126,10 @@ impl HeadFeedback {
         m: &Measurement<NJ>,
         config: Config,
         w_h: [f64; 3],
-        i_fe: usize,
+        tilt: f64,
     ) -> Result<(), ControlError> {
-        let Some(offset) = self.offset(i_fe, model.params.head_feedback) else {
+        let gain = model.params.head_feedback;
+        let Some(offset) = self.offset(1, gain, tilt).filter(|_| gain > 0.0) else {
             return Ok(());
         };
         // w_f: wheel 1 in the front plane's coordinates (x_f < 0: before the edge)
@@ -139,7 +144,7 @@ impl HeadFeedback {
             self.bias
                 .update(delta_chain, measured, model.params.head_feedback);
         }
-        let new_offset = self.offset(i_fe, model.params.head_feedback);
+        let new_offset = self.offset(1, gain, tilt);
         let s = model.state(w_h, m.psi, [0.0; 3], new_offset);
         model.robot.evaluate(config, &s, &mut ws.bundle)?;
         Ok(())

@@ -56,6 +56,7 @@
 
 pub mod approach;
 pub mod error;
+pub mod front_tilt;
 mod head_adaptive;
 mod head_feedback;
 pub mod messages;

@@ -183,6 +183,11 @@ record! {
         /// front-end wheel is cantilevered, the margin predicted for its
         /// landing ([`crate::target::MarginTrend`]); otherwise `support_margin`.
         pub governed_margin: Option<f64> => ["governed_margin_m"],
+        /// The front tilt: the pitch about the head of the front plane the
+        /// model lays the front part on while wheel 1 is over the rear
+        /// plane, which keeps wheel 1 above it ([`crate::front_tilt`]) \[rad\];
+        /// 0 where none is needed.
+        pub front_tilt: f64 => ["front_tilt_rad"],
     }
 }
 
@@ -218,6 +223,7 @@ impl Status {
             swing_rate: 1.0,
             landing_in: None,
             governed_margin: None,
+            front_tilt: 0.0,
         }
     }
 

@@ -101,6 +101,12 @@ pub struct Params {
     /// ([`crate::target::MarginTrend`]). 0: on the present margin.
     #[cfg_attr(feature = "serde", serde(default = "default_margin_lookahead"))]
     pub margin_lookahead: f64,
+    /// Lay the front part, from the head adaptive motion until wheel 1
+    /// reaches the edge, on the front plane turned about the head as far as
+    /// keeps wheel 1 above the rear plane ([`crate::front_tilt`]); false:
+    /// on the front plane, as the paper.
+    #[cfg_attr(feature = "serde", serde(default = "default_front_tilt"))]
+    pub front_tilt: bool,
     /// Damped least squares: damping starts when the smallest singular value
     /// falls below `dls_threshold` and reaches `dls_max_damping` at zero.
     pub dls_threshold: f64,
@@ -172,6 +178,7 @@ impl Params {
             margin_stop: default_margin_stop(),
             support_shift: default_support_shift(),
             margin_lookahead: default_margin_lookahead(),
+            front_tilt: default_front_tilt(),
             dls_threshold: 0.05,
             dls_max_damping: 0.05,
             step_down: None,
@@ -365,6 +372,10 @@ fn default_margin_stop() -> f64 {
 /// last 5 cm to the edge at Table 1's `v_p` of 1 cm/s.
 fn default_margin_lookahead() -> f64 {
     5.0
+}
+
+fn default_front_tilt() -> bool {
+    true
 }
 
 /// The governor's sideways shift: twice (46)'s sideways speed at most.

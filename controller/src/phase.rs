@@ -5,6 +5,7 @@
 
 use crate::approach::ApproachPath;
 use crate::error::ControlError;
+use crate::front_tilt::front_tilt;
 use crate::head_adaptive::{HEAD_FLOOR, HeadAdaptive};
 use crate::head_feedback::HeadFeedback;
 use crate::messages::{Command, Measurement, Phase, Status};
@@ -166,6 +167,20 @@ fn edge_moved(
 impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>
     Cycle<'_, R, N, NJ, MC>
 {
+    /// The front tilt for the head at `w_h` with wheel `i_fe` the
+    /// front-end wheel (0 unless it is wheel 1 and `Params::front_tilt` is
+    /// on), and the model's offset from the front plane it makes with the
+    /// head feedback's (`HeadFeedback::offset`).
+    pub(crate) fn front_offset(&self, i_fe: usize, w_h: [f64; 3]) -> (f64, Option<[f64; 3]>) {
+        let p = &self.model.params;
+        let tilt = if i_fe == 1 && p.front_tilt {
+            front_tilt(self.model.geometry(), &self.model.front, w_h, self.m.psi[0])
+        } else {
+            0.0
+        };
+        (tilt, self.feedback.offset(i_fe, p.head_feedback, tilt))
+    }
+
     /// Wheel `n_h`'s pose `w_r` on the rear plane, from the head at `w_h`
     /// through the planar chain: the wheel the head adaptive motion fixes.
     fn head_adaptive_wheel(&mut self, w_h: [f64; 3]) -> Result<[f64; 3], ControlError> {

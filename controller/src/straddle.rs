@@ -147,9 +147,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
     /// Evaluate this configuration into `self.ws.bundle` (at the head
     /// feedback's offset, while it runs).
     fn evaluate_straddle(&mut self, st: &Straddling, w_h: [f64; 3]) -> Result<(), ControlError> {
-        let offset = self
-            .feedback
-            .offset(st.i_fe, self.model.params.head_feedback);
+        let offset = self.front_offset(st.i_fe, w_h).1;
         let s = self.model.state(w_h, self.m.psi, [0.0; 3], offset);
         self.model
             .robot
@@ -189,8 +187,11 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             }
         }
         let config = st.config(N);
-        self.feedback
-            .update(self.model, self.ws, self.m, config, w_h, st.i_fe)?;
+        if st.i_fe == 1 {
+            let tilt = self.front_offset(1, w_h).0;
+            self.feedback
+                .update(self.model, self.ws, self.m, config, w_h, tilt)?;
+        }
         let mut cmd = self.straddle_law(&st, w_h)?;
         cmd.status.switched = switched;
         Ok(Step::Command(cmd, PhaseState::Straddle(st)))
@@ -316,10 +317,9 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         status.swing_rate = st.swing.rate;
         status.cantilevered = cantilevered(b);
         status.landing_in = status.cantilevered.then(|| -b.w_f[0] / p.v_p);
-        status.head_bias = self
-            .feedback
-            .offset(st.i_fe, p.head_feedback)
-            .map_or(0.0, |o| o[0]);
+        let (tilt, offset) = self.front_offset(st.i_fe, w_h);
+        status.front_tilt = tilt;
+        status.head_bias = offset.map_or(0.0, |o| o[0]);
         let a2je1 = b.a2 * b.je1;
         let gram: Matrix3<f64> = b.a1.transpose() * b.a1 + a2je1.transpose() * a2je1;
         status.cond_a = condition_from_gram(&gram);
