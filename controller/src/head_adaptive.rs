@@ -79,7 +79,6 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             st.close_since = m.t;
         }
         if !st.close_since.is_nan() && m.t - st.close_since >= p.ham_settle_time {
-            let w_h = Model::<R, N, NJ, MC>::head_pose(&model.front, m);
             let straddle = self.enter_straddle(w_h, g.head_adaptive_wheels)?;
             return Ok(Step::Switch(PhaseState::Straddle(straddle)));
         }
