@@ -422,6 +422,44 @@ fn the_swing_starts_toward_the_higher_step_where_the_other_side_takes_the_head_i
     );
 }
 
+/// A 5.0 cm step up pitched -0.125 rad and rolled -0.130 rad, its edge
+/// yawed 0.24 rad, met 16° off its normal, for the seven-wheel robot (run
+/// 10 of families/n7_up.toml with seed 1). Right after the front-end
+/// transition to wheel 3 the landing row drives `c_psi_1` from 0.09 rad
+/// to zero while the paper's rows are solved damped (`sigma_min` 0.039).
+/// Projected through the damped `I - H^+ H`, the landing row's motion
+/// moved `r`: the rear-end wheel's height fell 4.3 mm below `r_w` in the
+/// model, the plant pitched the front part to make up for it, the next
+/// wheel hung 2.4 mm over the front plane, and the rear-end transition
+/// that followed left the robot on a support 2.9 mm around its centre of
+/// mass. Through the exact projector the support keeps the bar and `r` is
+/// met at every switch. The run still misses the clearance bar (the head
+/// link 1.5-1.9 mm into the front plane), so only these bars are asserted.
+#[test]
+fn the_landing_row_leaves_r_met_while_the_papers_rows_are_damped() {
+    let (_, summary, log) = judged_run(
+        "damped-priority",
+        "scenarios/n7_any.toml",
+        "height = 0.05031170058967099\nroll = -0.12979613028930015\n\
+         pitch = -0.12537637673904115\nedge_yaw = 0.24066437121754358\n\
+         distance = 1.428232401974141\nheading = 0.28606228469716155\n",
+    );
+    for bar in ["support", "r_at_switch", "crossed"] {
+        assert!(
+            summary.contains(&format!("PASS {bar}:")),
+            "{bar} missed:\n{summary}"
+        );
+    }
+    let damped = column_in_phase(&log, "damping", "straddle");
+    let landing = column_in_phase(&log, "landing_row", "straddle");
+    let both = damped
+        .iter()
+        .zip(&landing)
+        .filter(|&(d, l)| *d > 0.0 && *l == 1.0)
+        .count();
+    assert!(both > 100, "the landing row acted damped in {both} cycles");
+}
+
 /// The numbers in column `name` in the cycles of `phase` in `log`.
 fn column_in_phase(log: &str, name: &str, phase: &str) -> Vec<f64> {
     cells_in_phase(log, name, phase)
@@ -446,6 +484,14 @@ fn cells_in_phase<'a>(log: &'a str, name: &str, phase: &str) -> Vec<&'a str> {
 /// Run `scenario` on one listed terrain, assert it passes every bar, and
 /// return its log.
 fn passing_run(name: &str, scenario: &str, terrain: &str) -> String {
+    let (passed, summary, log) = judged_run(name, scenario, terrain);
+    assert!(passed, "{summary}");
+    log
+}
+
+/// Run `scenario` on one listed terrain: whether it passed every bar, its
+/// summary (with the verdict) and its log.
+fn judged_run(name: &str, scenario: &str, terrain: &str) -> (bool, String, String) {
     let dir = std::env::temp_dir().join(format!("snakecross-sweep-{name}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let family = dir.join("family.toml");
@@ -464,15 +510,16 @@ fn passing_run(name: &str, scenario: &str, terrain: &str) -> String {
         .current_dir(root())
         .output()
         .unwrap();
-    let stdout = String::from_utf8_lossy(&o.stdout);
-    assert!(
-        o.status.success(),
-        "{stdout}{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    let log = std::fs::read_to_string(out.join("run001/log.csv")).unwrap();
+    let read = |file: &str| std::fs::read_to_string(out.join("run001").join(file));
+    let (Ok(summary), Ok(log)) = (read("summary.txt"), read("log.csv")) else {
+        panic!(
+            "{}{}",
+            String::from_utf8_lossy(&o.stdout),
+            String::from_utf8_lossy(&o.stderr)
+        );
+    };
     std::fs::remove_dir_all(&dir).ok();
-    log
+    (o.status.success(), summary, log)
 }
 
 /// The cycles of `phase` in `log` whose column `flag` is 1.

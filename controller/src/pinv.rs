@@ -19,12 +19,20 @@ pub struct DampedPinv<const C: usize> {
     h: SMatrix<f64, R, C>,
     /// Cholesky factor of `H H^T + lambda^2 I` (identity on the inactive rows).
     factor: Cholesky<f64, Const<R>>,
+    /// Cholesky factor of the undamped `H H^T` (regularised only at rounding
+    /// level, [`NULL_SPACE_CUTOFF`]), for [`DampedPinv::exact_null_space`].
+    exact: Cholesky<f64, Const<R>>,
     /// Smallest and largest singular value over the active rows.
     pub sigma_min: f64,
     pub sigma_max: f64,
     /// Damping `lambda^2` applied (0 away from singularity).
     pub damping: f64,
 }
+
+/// Singular values below this share of the largest count as zero in
+/// [`DampedPinv::exact_null_space`]: the projector is exact down to rounding, and
+/// a row direction the task has lost altogether is left free.
+const NULL_SPACE_CUTOFF: f64 = 1e-7;
 
 /// The eigen-decomposition did not converge (non-finite input).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -58,14 +66,21 @@ impl<const C: usize> DampedPinv<C> {
         } else {
             0.0
         };
+        let cutoff = (NULL_SPACE_CUTOFF * sigma_max)
+            .powi(2)
+            .max(f64::MIN_POSITIVE);
+        let mut undamped = gram;
         for i in 0..R {
             gram[(i, i)] += if i < rows { damping } else { 1.0 };
+            undamped[(i, i)] += if i < rows { cutoff } else { 1.0 };
         }
         // positive definite: damped below the threshold, well conditioned above it
         let factor = gram.cholesky().ok_or(NotFinite)?;
+        let exact = undamped.cholesky().ok_or(NotFinite)?;
         Ok(DampedPinv {
             h,
             factor,
+            exact,
             sigma_min,
             sigma_max,
             damping,
@@ -77,9 +92,22 @@ impl<const C: usize> DampedPinv<C> {
         self.h.transpose() * self.factor.solve(y)
     }
 
-    /// `(I - H^+ H) l`: the part of `l` the task does not see.
+    /// `(I - H^+ H) l` with the damped `H^+` of [`DampedPinv::solve`]: the
+    /// part of `l` the task does not claim. Near a singularity it keeps
+    /// `lambda^2 / (sigma^2 + lambda^2)` of `l` along the task's weakest
+    /// row direction, the motion that task hardly sees (a lifting term
+    /// bends a straight body out of its singularity through it), so what
+    /// is added through it moves the task's rows a little.
     pub fn null_space(&self, l: &SVector<f64, C>) -> SVector<f64, C> {
         l - self.solve(&(self.h * l))
+    }
+
+    /// `(I - H^T (H H^T)^-1 H) l`: the exact projection on the task's null
+    /// space, also while [`DampedPinv::solve`] is damped: nothing added
+    /// through it moves the task's rows (a direction the task has lost
+    /// altogether, below `1e-7` of the largest singular value, is left free).
+    pub fn exact_null_space(&self, l: &SVector<f64, C>) -> SVector<f64, C> {
+        l - self.h.transpose() * self.exact.solve(&(self.h * l))
     }
 }
 

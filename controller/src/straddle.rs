@@ -508,7 +508,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             }
             // a height the task's rows already fix (the joint behind the
             // front-end wheel moves with c_psi_1 alone) cannot be a row of its own
-            let free = pinv.null_space(&c.g_psi.transpose()).norm();
+            let free = pinv.exact_null_space(&c.g_psi.transpose()).norm();
             let c = FloorRow {
                 dependent: free < INDEPENDENT * c.g_psi.norm(),
                 ..c
@@ -745,7 +745,10 @@ struct StraddleTask<const MC: usize> {
 /// `N_1 = I - H_1^+ H_1`), and `l` in what both leave free. A row the
 /// project adds (to keep a wheel's link off the corner, say) then never
 /// takes from `r` or `D`: near a singular configuration one damping shared
-/// by every row let `r` drift. Returns `psi_c`, the paper's rows'
+/// by every row let `r` drift. `N_1` is the exact projector even while the
+/// paper's rows are damped ([`DampedPinv::exact_null_space`]): the damped
+/// `I - H_1^+ H_1` passes part of what is projected along their weakest
+/// direction. Returns `psi_c`, the paper's rows'
 /// factorisation and the larger damping of the two.
 fn prioritized_solve<const MC: usize>(
     task: &StraddleTask<MC>,
@@ -764,7 +767,7 @@ fn prioritized_solve<const MC: usize>(
     }
     let pinv1 = factor(first, task.primary)?;
     let psi_1 = pinv1.solve(&y1);
-    let l_1 = pinv1.null_space(l);
+    let l_1 = pinv1.exact_null_space(l);
     let extra = task.rows - task.primary;
     if extra == 0 {
         let damping = pinv1.damping;
@@ -775,7 +778,7 @@ fn prioritized_solve<const MC: usize>(
     let mut y2 = SVector::<f64, ROWS>::zeros();
     for k in 0..extra {
         let row = task.h3.row(task.primary + k).transpose();
-        second.set_row(k, &pinv1.null_space(&row).transpose());
+        second.set_row(k, &pinv1.exact_null_space(&row).transpose());
         y2[k] = task.rhs[task.primary + k] - row.dot(&psi_1);
     }
     let pinv2 = factor(second, extra)?;
@@ -862,6 +865,32 @@ mod tests {
         );
         assert_eq!(damping, 0.0);
         assert!((pinv.sigma_min - 2f64.sqrt()).abs() < 1e-12);
+    }
+
+    /// Near a singular configuration, where the paper's rows are solved
+    /// damped, the further rows and the lifting term still take nothing
+    /// from them: the paper's rows get the rates their damped solve alone
+    /// gives. (Through the damped `I - H^+ H` a further row asking 5 moved
+    /// them by a share of it along their weakest direction.)
+    #[test]
+    fn the_papers_rows_keep_their_damped_rates_whatever_the_further_rows_ask() {
+        let p = crate::Params::condition1();
+        let rows = [[1.0, 0.0, 0.0], [1.0, 0.02, 0.0], [0.3, 1.0, 1.0]];
+        let t = task(&rows, &[0.1, -0.1, 5.0], 2);
+        let l = SVector::<f64, 3>::new(0.5, 3.0, -2.0);
+        let (psi, pinv, damping) = prioritized_solve(&t, &l, &p).unwrap();
+        assert!(damping > 0.0 && pinv.sigma_min < p.dls_threshold);
+        let alone = task(&rows[..2], &[0.1, -0.1], 2);
+        let (psi_alone, _, _) = prioritized_solve(&alone, &SVector::zeros(), &p).unwrap();
+        for row in &rows[..2] {
+            let h = SVector::<f64, 3>::from_row_slice(row);
+            assert!(
+                (h.dot(&psi) - h.dot(&psi_alone)).abs() < 1e-9,
+                "{} vs {}",
+                h.dot(&psi),
+                h.dot(&psi_alone)
+            );
+        }
     }
 
     /// Where the further row lies in the span of the paper's rows, it can

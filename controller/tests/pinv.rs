@@ -104,3 +104,52 @@ fn condition_number_matches_the_svd() {
     let rank2 = Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0);
     assert_eq!(condition_from_gram(&rank2), f64::INFINITY);
 }
+
+/// While the solve is damped the exact null-space projection is still
+/// exact: `I - V V^T` over the rows' right singular vectors, so nothing added
+/// through it moves the task (the damped `I - H^+ H` would keep
+/// `lambda^2 / (sigma^2 + lambda^2)` of a vector along the weakest row).
+#[test]
+fn the_exact_null_space_stays_exact_while_the_solve_is_damped() {
+    let mut seed = 3;
+    for rows in 1..=5 {
+        for _ in 0..200 {
+            let mut h = SMatrix::<f64, R, 7>::zeros();
+            for i in 0..rows {
+                for j in 0..7 {
+                    h[(i, j)] = 0.1 * rng(&mut seed);
+                }
+            }
+            // damping on: the threshold above every singular value
+            let p = DampedPinv::<7>::new(h, rows, 10.0, 0.5).unwrap();
+            assert!(p.damping > 0.0);
+            let d = DMatrix::from_fn(rows, 7, |i, j| h[(i, j)]);
+            let v_t = d.svd(false, true).v_t.unwrap();
+            let l = SVector::<f64, 7>::from_fn(|_, _| rng(&mut seed));
+            let mut want = DMatrix::from_fn(7, 1, |j, _| l[j]);
+            for k in 0..rows {
+                let v = v_t.row(k).transpose();
+                want -= &v * (v.transpose() * &want);
+            }
+            let got = p.exact_null_space(&l);
+            for j in 0..7 {
+                assert!((got[j] - want[j]).abs() < 1e-9, "{got} vs {want}");
+            }
+        }
+    }
+    // at a rank loss (two equal rows) the lost direction is left free and
+    // the row's own direction removed
+    let mut h = SMatrix::<f64, R, 7>::zeros();
+    for j in 0..7 {
+        h[(0, j)] = (j as f64 * 0.3).sin();
+        h[(1, j)] = h[(0, j)];
+    }
+    let p = DampedPinv::<7>::new(h, 2, 0.02, 0.05).unwrap();
+    let row = h.row(0).transpose();
+    let along = p.exact_null_space(&row);
+    assert!(along.norm() < 1e-6 * row.norm(), "{along}");
+    let l = SVector::<f64, 7>::from_fn(|j, _| (j as f64).cos());
+    let n = p.exact_null_space(&l);
+    assert!((h * n).norm() < 1e-6, "{}", h * n);
+    assert!(((l - n) - row * (row.dot(&l) / row.norm_squared())).norm() < 1e-6);
+}
