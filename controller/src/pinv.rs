@@ -19,9 +19,10 @@ pub struct DampedPinv<const C: usize> {
     h: SMatrix<f64, R, C>,
     /// Cholesky factor of `H H^T + lambda^2 I` (identity on the inactive rows).
     factor: Cholesky<f64, Const<R>>,
-    /// Cholesky factor of the undamped `H H^T` (regularised only at rounding
-    /// level, [`NULL_SPACE_CUTOFF`]), for [`DampedPinv::exact_null_space`].
-    exact: Cholesky<f64, Const<R>>,
+    /// While damped: the Cholesky factor of the undamped `H H^T`
+    /// (regularised only at rounding level, [`NULL_SPACE_CUTOFF`]), for
+    /// [`DampedPinv::exact_null_space`]; undamped, `factor` is that one.
+    exact: Option<Cholesky<f64, Const<R>>>,
     /// Smallest and largest singular value over the active rows.
     pub sigma_min: f64,
     pub sigma_max: f64,
@@ -76,7 +77,11 @@ impl<const C: usize> DampedPinv<C> {
         }
         // positive definite: damped below the threshold, well conditioned above it
         let factor = gram.cholesky().ok_or(NotFinite)?;
-        let exact = undamped.cholesky().ok_or(NotFinite)?;
+        let exact = if damping > 0.0 {
+            Some(undamped.cholesky().ok_or(NotFinite)?)
+        } else {
+            None
+        };
         Ok(DampedPinv {
             h,
             factor,
@@ -107,7 +112,8 @@ impl<const C: usize> DampedPinv<C> {
     /// through it moves the task's rows (a direction the task has lost
     /// altogether, below `1e-7` of the largest singular value, is left free).
     pub fn exact_null_space(&self, l: &SVector<f64, C>) -> SVector<f64, C> {
-        l - self.h.transpose() * self.exact.solve(&(self.h * l))
+        let exact = self.exact.as_ref().unwrap_or(&self.factor);
+        l - self.h.transpose() * exact.solve(&(self.h * l))
     }
 }
 
