@@ -47,7 +47,7 @@ impl<const C: usize> DampedPinv<C> {
         threshold: f64,
         max_damping: f64,
     ) -> Result<Self, NotFinite> {
-        let mut gram = h * h.transpose();
+        let gram = h * h.transpose();
         if !gram.iter().all(|x| x.is_finite()) {
             return Err(NotFinite);
         }
@@ -67,18 +67,11 @@ impl<const C: usize> DampedPinv<C> {
         } else {
             0.0
         };
-        let cutoff = (NULL_SPACE_CUTOFF * sigma_max)
-            .powi(2)
-            .max(f64::MIN_POSITIVE);
-        let mut undamped = gram;
-        for i in 0..R {
-            gram[(i, i)] += if i < rows { damping } else { 1.0 };
-            undamped[(i, i)] += if i < rows { cutoff } else { 1.0 };
-        }
         // positive definite: damped below the threshold, well conditioned above it
-        let factor = gram.cholesky().ok_or(NotFinite)?;
+        let factor = factor_with(gram, rows, damping)?;
         let exact = if damping > 0.0 {
-            Some(undamped.cholesky().ok_or(NotFinite)?)
+            let cutoff = (NULL_SPACE_CUTOFF * sigma_max).powi(2);
+            Some(factor_with(gram, rows, cutoff.max(f64::MIN_POSITIVE))?)
         } else {
             None
         };
@@ -115,6 +108,19 @@ impl<const C: usize> DampedPinv<C> {
         let exact = self.exact.as_ref().unwrap_or(&self.factor);
         l - self.h.transpose() * exact.solve(&(self.h * l))
     }
+}
+
+/// The Cholesky factor of `gram` with `diagonal` added on the first `rows`
+/// rows and the identity on the inactive ones.
+fn factor_with(
+    mut gram: SMatrix<f64, R, R>,
+    rows: usize,
+    diagonal: f64,
+) -> Result<Cholesky<f64, Const<R>>, NotFinite> {
+    for i in 0..R {
+        gram[(i, i)] += if i < rows { diagonal } else { 1.0 };
+    }
+    gram.cholesky().ok_or(NotFinite)
 }
 
 /// Condition number from a Gram matrix `M^T M` (3 × 3): `sqrt(lambda_max / lambda_min)`,
