@@ -56,11 +56,30 @@ class PhysicalDefaults:
     load_threshold: float = 0.05  # a wheel pressing harder than this is loaded [N]
 
 
+# The repository this script belongs to: its snakecross binary is found
+# there, whatever folder the script runs from.
+REPOSITORY = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+DEFAULT_SNAKECROSS = os.path.join(REPOSITORY, "target", "release", "snakecross")
+
+
 def describe(snakecross, scenario):
-    out = subprocess.run(
-        [snakecross, "describe", scenario], check=True, capture_output=True, text=True
-    )
+    """The scenario resolved by `snakecross describe`. A scenario snakecross
+    refuses ends this program with snakecross's own message and exit code."""
+    if not os.path.exists(snakecross):
+        sys.exit(
+            f"mujoco_plant.py: no snakecross at {snakecross}: build it with "
+            f"`cargo build --release` in {REPOSITORY}, or pass --snakecross PATH"
+        )
+    out = subprocess.run([snakecross, "describe", scenario], capture_output=True, text=True)
+    if out.returncode != 0:
+        sys.stderr.write(out.stderr)
+        sys.exit(out.returncode)
     return json.loads(out.stdout)
+
+
+def physical_figures_help():
+    """Every figure of PhysicalDefaults with its default, for --help."""
+    return ", ".join(f"{f.name} ({f.default})" for f in dataclasses.fields(PhysicalDefaults))
 
 
 def rot_front(theta):
@@ -391,6 +410,14 @@ class Sensors:
         return out
 
 
+def scans_per_cycle(rate, dt):
+    """Scans of every fan a control cycle carries (docs/sensing.md, "The scan
+    format"): rate * dt rounded with halves up, as Rust's f64::round does
+    for a positive number (Python's round() takes halves to even), at least one."""
+    x = rate * dt
+    return max(1, math.floor(x) + (1 if x - math.floor(x) >= 0.5 else 0))
+
+
 def seen_frame(seen):
     """The seen head frame, row-major, its columns made orthonormal again
     (the noise turns only its first column, e_1)."""
@@ -404,10 +431,14 @@ def seen_frame(seen):
 def run(args):
     phys = PhysicalDefaults()
     for item in args.set:
-        name, value = item.split("=", 1)
+        name, _, value = item.partition("=")
+        try:
+            number = float(value)
+        except ValueError:
+            sys.exit(f"--set {item}: give NAME=VALUE with a number, e.g. --set servo_stiffness=200")
         if not hasattr(phys, name):
-            sys.exit(f"--set {item}: no physical figure `{name}` (see PhysicalDefaults)")
-        setattr(phys, name, float(value))
+            sys.exit(f"--set {item}: no physical figure `{name}`; the figures: {physical_figures_help()}")
+        setattr(phys, name, number)
     desc = describe(args.snakecross, args.scenario)
     duration = args.duration if args.duration is not None else desc["duration"]
     out = args.out or os.path.join("out", "physics", desc["name"])
@@ -422,7 +453,7 @@ def run(args):
     dt = desc["dt"]
     sensor = desc.get("sensor")
     ranging = RangeSensor(sensor, plant.model, plant.data) if sensor else None
-    scans_per_cycle = max(1, round(sensor["rate"] * dt)) if sensor else 0
+    per_cycle = scans_per_cycle(sensor["rate"], dt) if sensor else 0
     cycles = round(duration / dt)
     started = time.time()
     record_path = os.path.join(out, "physics.jsonl")
@@ -443,7 +474,7 @@ def run(args):
                 # the scans from the true pose, read by the controller from the seen one
                 extra = {
                     "head_frame": seen_frame(seen),
-                    "scans": [ranging.scan(head, frame) for _ in range(scans_per_cycle)],
+                    "scans": [ranging.scan(head, frame) for _ in range(per_cycle)],
                 }
             try:
                 reply = controller.step(t, seen["head_position"], e1, seen["psi"], **extra)
@@ -463,7 +494,7 @@ def run(args):
             if diverged:
                 ended = f"diverged at t = {t:.1f} s: {diverged}"
                 break
-            if args.progress and cycle % 100 == 0:
+            if not args.quiet and cycle % 100 == 0:
                 phase = status["phase"] if status else error["code"]
                 print(f"  t = {t:6.1f} / {duration:.0f} s  {phase}", file=sys.stderr)
         record.write(json.dumps({"end": ended}) + "\n")
@@ -477,15 +508,34 @@ def run(args):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("scenario")
+    ap = argparse.ArgumentParser(
+        description=__doc__.split("\n\n")[0],
+        epilog="Relative paths inside a scenario (robot, output) resolve against the folder "
+        "this command runs in, as snakecross resolves them.",
+    )
+    ap.add_argument("scenario", help="scenario file, e.g. scenarios/condition1.toml")
     ap.add_argument("--out", help="output folder (default out/physics/NAME)")
     ap.add_argument("--duration", type=float, help="simulated time [s] (default: the scenario's)")
-    ap.add_argument("--snakecross", default="target/release/snakecross")
-    ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                    help="change a physical figure from its default (see PhysicalDefaults)")
+    ap.add_argument(
+        "--snakecross",
+        default=DEFAULT_SNAKECROSS,
+        help="the snakecross binary that describes the scenario, serves its controller and "
+        "judges the record (default: this repository's target/release/snakecross)",
+    )
+    ap.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="change a physical figure from its default (repeatable); the figures and their "
+        "defaults (SI units): " + physical_figures_help(),
+    )
     ap.add_argument("--mjcf", action="store_true", help="also write the model as model.xml")
-    ap.add_argument("--progress", action="store_true")
+    ap.add_argument(
+        "--quiet",
+        action="store_true",
+        help="print no progress line (by default one every 100 control cycles, to standard error)",
+    )
     ap.add_argument("--no-report", action="store_true", help="only write the record")
     ap.add_argument("--report-only", action="store_true",
                     help="exit 0 even when a physics bar fails (the verdict is still printed)")

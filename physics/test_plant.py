@@ -84,8 +84,42 @@ class Cantilever(unittest.TestCase):
         self.assertGreater(head_z, 0.029 + 0.06)
 
 
-if __name__ == "__main__":
-    unittest.main()
+
+class ScanFormat(unittest.TestCase):
+    """docs/sensing.md's scan format, implemented once in Rust and once
+    here: the same scene cast by both gives the same ranges, ray by ray,
+    and both round the scans a cycle the same way."""
+
+    def test_the_plant_reads_what_snakecross_casts_from_the_initial_pose(self):
+        import json
+        import subprocess
+
+        for name in ["condition1_sensed", "step_down_sensed"]:
+            scenario = f"scenarios/{name}.toml"
+            desc = mp.describe(SNAKECROSS, scenario)
+            rust = json.loads(
+                subprocess.run(
+                    [SNAKECROSS, "describe", scenario, "--scan"], check=True, capture_output=True, text=True
+                ).stdout
+            )
+            plant = mp.Plant(desc, mp.PhysicalDefaults())
+            config = dict(desc["sensor"], range_noise=0.0, dropout=0.0)
+            sensor = mp.RangeSensor(config, plant.model, plant.data)
+            head = np.array(rust["head_position"])
+            frame = np.array(rust["head_frame"]).reshape(3, 3)
+            ours = sensor.scan(head, frame)
+            self.assertEqual([len(f) for f in ours], [len(f) for f in rust["scan"]])
+            for k, (a, b) in enumerate(zip(ours, rust["scan"])):
+                hits = [(x, y) for x, y in zip(a, b) if x < config["range_max"] or y < config["range_max"]]
+                self.assertGreater(len(hits), len(a) // 4, f"{name} fan {k}: too few hits to compare")
+                worst = max(abs(x - y) for x, y in hits)
+                self.assertLess(worst, 1e-6, f"{name} fan {k}: ranges differ by {worst} m")
+
+    def test_scans_a_cycle_round_halves_up_as_the_rust_code_does(self):
+        # Rust's f64::round takes halves away from zero; Python's round() to even
+        for rate, dt, scans in [(10, 0.05, 1), (10, 0.25, 3), (10, 0.45, 5), (10, 0.2, 2), (1, 0.2, 1)]:
+            self.assertEqual(mp.scans_per_cycle(rate, dt), scans, (rate, dt))
+
 
 
 class ShortCrossing(unittest.TestCase):
@@ -110,6 +144,19 @@ class ShortCrossing(unittest.TestCase):
                 summary = f.read()
             with open(os.path.join(out, "log.csv")) as f:
                 log = f.read()
+            # issue 40.8: `report` without --out writes beside the record,
+            # never over the scenario's kinematic outputs (out/condition2)
+            kinematic = os.path.join("out", "condition2", "summary.txt")
+            before = os.stat(kinematic).st_mtime_ns if os.path.exists(kinematic) else None
+            os.remove(os.path.join(out, "summary.txt"))
+            subprocess.run(
+                [SNAKECROSS, "report", "scenarios/condition2.toml", os.path.join(out, "physics.jsonl"),
+                 "--report-only"],
+                check=True, capture_output=True, text=True,
+            )
+            self.assertTrue(os.path.exists(os.path.join(out, "summary.txt")))
+            after = os.stat(kinematic).st_mtime_ns if os.path.exists(kinematic) else None
+            self.assertEqual(before, after, "report wrote over the kinematic run's summary")
         self.assertNotIn("link housings on the terrain", summary)
         self.assertIn("PASS housing", summary)
         self.assertIn("PASS support", summary)
@@ -157,3 +204,46 @@ class RangeSensorOnTheHead(unittest.TestCase):
         lost = sum(r is None for r in readings) / len(readings)
         self.assertAlmostEqual(lost, 0.5, delta=0.07)
         self.assertTrue(all(r is None or r == config["range_max"] for r in readings))
+
+class CommandLine(unittest.TestCase):
+    """Issues 40.4 and 40.12: the plant's command line from any folder."""
+
+    SCRIPT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "mujoco_plant.py")
+
+    def plant(self, *args, cwd):
+        import subprocess
+
+        return subprocess.run([sys.executable, self.SCRIPT, *args], capture_output=True, text=True, cwd=cwd)
+
+    def test_issue_40_4_a_refused_scenario_shows_snakecross_message_and_code_from_any_folder(self):
+        import tempfile
+
+        with tempfile.TemporaryDirectory() as elsewhere:
+            missing = self.plant(os.path.join(elsewhere, "nosuch.toml"), cwd=elsewhere)
+            self.assertEqual(missing.returncode, 1, missing.stderr)
+            self.assertIn("nosuch.toml: cannot read", missing.stderr)
+            self.assertNotIn("Traceback", missing.stderr)
+            broken = os.path.join(elsewhere, "broken.toml")
+            with open(broken, "w") as f:
+                f.write("robot = [\n")
+            refused = self.plant(broken, cwd=elsewhere)
+            self.assertEqual(refused.returncode, 1, refused.stderr)
+            self.assertIn("broken.toml", refused.stderr)
+            self.assertIn("not valid TOML", refused.stderr)
+            self.assertNotIn("Traceback", refused.stderr)
+
+    def test_issue_40_12_help_lists_every_physical_figure_and_every_option(self):
+        shown = self.plant("--help", cwd=os.getcwd())
+        self.assertEqual(shown.returncode, 0)
+        text = " ".join(shown.stdout.split())
+        for field in mp.dataclasses.fields(mp.PhysicalDefaults):
+            self.assertIn(f"{field.name} ({field.default})", text)
+        for option in ["--snakecross", "--quiet", "--set", "--report-only"]:
+            self.assertIn(option, text)
+        unknown = self.plant("scenarios/condition1.toml", "--bogus", cwd=os.getcwd())
+        self.assertEqual(unknown.returncode, 2)
+
+
+
+if __name__ == "__main__":
+    unittest.main()

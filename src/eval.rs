@@ -5,20 +5,25 @@ use anyhow::Result;
 use kinematics::file::{FileError, Location, read_text};
 use kinematics::interface::RobotVisitor;
 use kinematics::quantities::{BUNDLE, Entries, HEAD, Layout, Quantity, STATICS};
+use kinematics::range::{Range, WORLD};
 use kinematics::{
     Bundle, Config, Geometry, HeadBundle, Redundancy, RobotKinematics, State, Statics,
 };
 use serde::Deserialize;
 use serde_json::{Value, json};
+use std::f64::consts::{PI, TAU};
 use std::path::Path;
 
 /// The state file, as written by a user.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StateFile {
+    #[serde(deserialize_with = "kinematics::file::exact")]
     pub w_h: [f64; 3],
     pub psi: Vec<f64>,
+    #[serde(deserialize_with = "kinematics::file::exact")]
     pub p_front: [f64; 3],
+    #[serde(deserialize_with = "kinematics::file::exact")]
     pub theta_front: [f64; 3],
     pub i_fe: usize,
     pub i_re: usize,
@@ -26,6 +31,7 @@ pub struct StateFile {
     pub d_r: f64,
     pub g1: f64,
     pub g2: f64,
+    #[serde(deserialize_with = "kinematics::file::exact")]
     pub w_r: [f64; 3],
     pub n_h: usize,
 }
@@ -137,6 +143,35 @@ impl StateFile {
         Ok(config)
     }
 
+    /// Every value within the range a scenario would allow it: positions
+    /// within the world's scale, angles within a turn (joints within a half
+    /// turn), the redundancy values as `[controller]` takes them.
+    fn check_ranges(&self, file: &str) -> Result<(), FileError> {
+        let world = Range::closed(-WORLD, WORLD, "m");
+        let turn = Range::closed(-TAU, TAU, "rad");
+        let half = Range::closed(-PI, PI, "rad");
+        let weight = Range::above(0.0, 100.0, "");
+        let height = Range::above(0.0, 10.0, "m");
+        for (key, values, range) in [
+            ("w_h", &self.w_h[..2], world),
+            ("w_h", &self.w_h[2..], turn),
+            ("psi", &self.psi[..], half),
+            ("p_front", &self.p_front[..], world),
+            ("theta_front", &self.theta_front[..], turn),
+            ("w_r", &self.w_r[..2], world),
+            ("w_r", &self.w_r[2..], turn),
+            ("d_d", &[self.d_d][..], height),
+            ("d_r", &[self.d_r][..], height),
+            ("g1", &[self.g1][..], weight),
+            ("g2", &[self.g2][..], weight),
+        ] {
+            range
+                .check_each(values)
+                .map_err(|r| Self::error(file, key, r))?;
+        }
+        Ok(())
+    }
+
     pub fn state<const NJ: usize>(&self, file: &str) -> Result<State<NJ>, FileError> {
         let psi: [f64; NJ] = self.psi.as_slice().try_into().map_err(|_| {
             let reason = format!(
@@ -145,6 +180,7 @@ impl StateFile {
             );
             Self::error(file, "psi", reason)
         })?;
+        self.check_ranges(file)?;
         Ok(State {
             w_h: self.w_h,
             psi,

@@ -29,6 +29,11 @@ enum Command {
     Describe {
         /// Scenario file
         scenario: PathBuf,
+        /// Print instead the noiseless scan of the scenario's `[sensor]` from
+        /// the robot's initial pose on the true terrain (docs/sensing.md,
+        /// "The scan format"): what another plant's sensor must read there
+        #[arg(long)]
+        scan: bool,
     },
     /// Judge another plant's record of a scenario (e.g. physics/mujoco_plant.py's):
     /// write the log, plots and summary as `run` does.
@@ -37,7 +42,8 @@ enum Command {
         scenario: PathBuf,
         /// The record: one JSON object per cycle
         record: PathBuf,
-        /// Output folder (default: the scenario's `output`)
+        /// Output folder (default: the record's folder, so the scenario's
+        /// kinematic run is never overwritten)
         #[arg(long)]
         out: Option<PathBuf>,
         /// Exit 0 even when a bar fails (the verdict is still printed)
@@ -65,10 +71,19 @@ enum Command {
         /// Output folder (default: the family's `output`)
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Run only this run of the family (1-based), writing its log, plots and
+        /// Run only this run of the family (1-based): write its scenario file
+        /// (OUT/runNNN.toml, for `run` or another plant) and its log, plots and
         /// summary into OUT/runNNN as `run` does
         #[arg(long)]
         only: Option<usize>,
+        /// Worker threads (default: one a core)
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Start again from the first run, discarding the rows an interrupted
+        /// sweep left in OUT/sweep.csv.partial (by default they are kept and
+        /// only the missing runs are run)
+        #[arg(long)]
+        restart: bool,
     },
     /// Time a robot's generated kinematics against run-time num-dual and finite differences.
     Bench {
@@ -126,6 +141,10 @@ fn main() -> ExitCode {
     }
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.is::<commands::Interrupted>() => {
+            eprintln!("{e}");
+            ExitCode::from(130)
+        }
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::FAILURE
@@ -146,9 +165,14 @@ fn run(cli: Cli) -> Result<()> {
             scenario,
         }) => commands::bench::run(&workspace_root(), &robot, states, scenario.as_deref()),
         Some(Command::Serve { scenario }) => commands::serve::run(&workspace_root(), &scenario),
-        Some(Command::Describe { scenario }) => {
+        Some(Command::Describe { scenario, scan }) => {
             let sc = snakecross::sim::scenario::Scenario::from_file(&scenario, &workspace_root())?;
-            println!("{}", serde_json::to_string_pretty(&sc.describe())?);
+            let v = if scan {
+                snakecross::sim::range_sensor::initial_scan(&sc)?
+            } else {
+                sc.describe()
+            };
+            println!("{}", serde_json::to_string_pretty(&v)?);
             Ok(())
         }
         Some(Command::Report {
@@ -159,9 +183,22 @@ fn run(cli: Cli) -> Result<()> {
         }) => commands::report::run(&workspace_root(), &scenario, &record, out, report_only),
         Some(Command::Faults) => commands::faults::run_table(&workspace_root()),
         Some(Command::Results { check }) => commands::results::run(&workspace_root(), check),
-        Some(Command::Sweep { family, out, only }) => {
-            commands::sweep::run(&workspace_root(), &family, out, only)
-        }
+        Some(Command::Sweep {
+            family,
+            out,
+            only,
+            jobs,
+            restart,
+        }) => commands::sweep::run(
+            &workspace_root(),
+            &family,
+            commands::sweep::Options {
+                out,
+                only,
+                jobs,
+                restart,
+            },
+        ),
         Some(Command::Run {
             scenario,
             out,

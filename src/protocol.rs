@@ -312,14 +312,8 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             ));
         };
         let r1 = Matrix3::from_row_slice(&frame.0);
-        let orthonormal = (r1.transpose() * r1 - Matrix3::identity()).abs().max() < 1e-6;
-        if !r1.iter().all(|x| x.is_finite()) || !orthonormal {
-            return Err((
-                "scan",
-                "bad_head_frame",
-                "`head_frame` is not a finite rotation matrix".into(),
-            ));
-        }
+        check_head_frame(&r1, &m.head_axis.0)
+            .map_err(|reason| ("scan", "bad_head_frame", reason))?;
         let head = Vector3::from(m.head_position.0);
         if !head.iter().all(|x| x.is_finite()) {
             return Err((
@@ -520,4 +514,76 @@ pub fn serve_setup(
             output,
         },
     )?
+}
+
+/// How far `head_frame` may be from a rotation, and its first column from
+/// `head_axis`, entry by entry: both come from the same sensor fusion, so
+/// any difference beyond rounding is a client error.
+const FRAME_TOLERANCE: f64 = 1e-6;
+
+/// Refuse a `head_frame` that is not the head link's attitude: finite, a
+/// proper rotation (`R^T R = I` and determinant +1: a reflection such as
+/// `-R` is orthonormal but no attitude), its first column `head_axis`.
+fn check_head_frame(r1: &Matrix3<f64>, head_axis: &[f64; 3]) -> Result<(), String> {
+    if !r1.iter().all(|x| x.is_finite()) {
+        return Err("`head_frame` is not finite".into());
+    }
+    if (r1.transpose() * r1 - Matrix3::identity()).abs().max() > FRAME_TOLERANCE {
+        return Err("`head_frame` is not orthonormal (R^T R is not I)".into());
+    }
+    let det = r1.determinant();
+    if (det - 1.0).abs() > FRAME_TOLERANCE {
+        return Err(format!(
+            "`head_frame` is a reflection, not a rotation (determinant {det:.3}, must be +1)"
+        ));
+    }
+    let off = (r1.column(0) - Vector3::from(*head_axis)).abs().max();
+    if off > FRAME_TOLERANCE {
+        return Err(format!(
+            "`head_frame`'s first column (the head link's rearward axis) is not `head_axis`: they differ by {off:.3e}"
+        ));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Issue 41.7: only the head link's attitude passes: a reflection is
+    /// orthonormal but refused, and so is a frame whose first column is
+    /// not the line's `head_axis`.
+    #[test]
+    fn a_head_frame_must_be_a_rotation_whose_first_column_is_the_head_axis() {
+        let r = kinematics::frames::rot_z(0.3);
+        let axis = [r[(0, 0)], r[(1, 0)], r[(2, 0)]];
+        assert_eq!(check_head_frame(&r, &axis), Ok(()));
+        let reflected = -r;
+        let minus = [-axis[0], -axis[1], -axis[2]];
+        assert!(
+            check_head_frame(&reflected, &minus)
+                .unwrap_err()
+                .contains("determinant -1")
+        );
+        let mut mirrored = r;
+        mirrored.set_column(1, &(-r.column(1)));
+        assert!(
+            check_head_frame(&mirrored, &axis)
+                .unwrap_err()
+                .contains("reflection")
+        );
+        let other = [0.0, 1.0, 0.0];
+        assert!(
+            check_head_frame(&r, &other)
+                .unwrap_err()
+                .contains("is not `head_axis`")
+        );
+        let mut sheared = r;
+        sheared[(0, 1)] += 0.01;
+        assert!(
+            check_head_frame(&sheared, &axis)
+                .unwrap_err()
+                .contains("orthonormal")
+        );
+    }
 }

@@ -4,8 +4,10 @@
 //! of the terrain. Simulating its readings is [`crate::sim::range_sensor`]'s.
 
 use controller::Terrain;
+use kinematics::range::{Count, Range, Shown, WORLD};
 use nalgebra::{Matrix3, Vector3};
 use serde::Deserialize;
+use std::f64::consts::PI;
 
 /// One fan of rays: a scan line.
 #[derive(Clone, Debug, Deserialize, serde::Serialize, PartialEq)]
@@ -13,8 +15,9 @@ use serde::Deserialize;
 pub struct Fan {
     /// The centre ray's angle below the head link's forward axis \[rad\].
     pub tilt: f64,
-    /// The scan plane's turn about the centre ray \[rad\]: 0 sweeps across
-    /// (left to right), pi/2 sweeps upright (from below the centre ray up).
+    /// The scan plane's turn about the centre ray \[rad\]: 0 sweeps across,
+    /// its rays from right to left; pi/2 sweeps upright, its rays from below
+    /// the centre ray up (docs/sensing.md, "The scan format").
     pub roll: f64,
     /// Field of view, centred on the centre ray \[rad\].
     pub fov: f64,
@@ -28,6 +31,7 @@ pub struct Fan {
 pub struct SensorConfig {
     /// The sensor's origin from the head, along the head link's forward,
     /// left and up axes \[m\].
+    #[serde(deserialize_with = "kinematics::file::exact")]
     pub mount: [f64; 3],
     /// Scans of every fan per second \[Hz\]; the scans of one control cycle
     /// are taken at that cycle's pose.
@@ -48,44 +52,73 @@ pub struct SensorConfig {
 }
 
 impl SensorConfig {
-    /// Refuse a sensor that cannot be simulated: the key at fault and why.
-    pub fn check(&self) -> Result<(), (String, String)> {
-        let positive = [
-            ("sensor.rate", self.rate),
-            ("sensor.range_max", self.range_max),
-            ("sensor.step_within", self.step_within),
+    /// Refuse a sensor that cannot be simulated at a control cycle of
+    /// `dt`: the key at fault and why. The counts bound what a cycle casts
+    /// (at most [`MAX_RAYS_PER_CYCLE`] rays), checked before anything is
+    /// allocated for them.
+    pub fn check(&self, dt: f64) -> Result<(), (String, String)> {
+        let reals = [
+            (
+                "sensor.rate",
+                &[self.rate][..],
+                Range::above(0.0, 1000.0, "Hz"),
+            ),
+            (
+                "sensor.range_max",
+                &[self.range_max][..],
+                Range::above(0.0, 100.0, "m"),
+            ),
+            (
+                "sensor.range_noise",
+                &[self.range_noise][..],
+                Range::closed(0.0, 1.0, "m"),
+            ),
+            (
+                "sensor.dropout",
+                &[self.dropout][..],
+                Range::below(0.0, 1.0, ""),
+            ),
+            (
+                "sensor.mount",
+                &self.mount[..],
+                Range::closed(-1.0, 1.0, "m"),
+            ),
+            (
+                "sensor.step_within",
+                &[self.step_within][..],
+                Range::above(0.0, WORLD, "m"),
+            ),
         ];
-        for (key, v) in positive {
-            if !(v.is_finite() && v > 0.0) {
-                return Err((key.into(), format!("must be positive and finite, is {v}")));
-            }
+        for (key, values, range) in reals {
+            range.check_each(values).map_err(|r| (key.into(), r))?;
         }
-        if !(self.range_noise.is_finite() && self.range_noise >= 0.0) {
-            return Err((
-                "sensor.range_noise".into(),
-                "must be finite and not negative".into(),
-            ));
-        }
-        if !(0.0..1.0).contains(&self.dropout) {
-            return Err(("sensor.dropout".into(), "must be in [0, 1)".into()));
-        }
-        if !self.mount.iter().all(|x| x.is_finite()) {
-            return Err(("sensor.mount".into(), "must be finite".into()));
-        }
-        if self.fan.is_empty() {
-            return Err(("sensor.fan".into(), "needs at least one fan".into()));
-        }
+        Count::new(1, 16)
+            .check(self.fan.len())
+            .map_err(|r| ("sensor.fan".into(), format!("fans: {r}")))?;
+        let turn = Range::closed(-PI, PI, "rad");
         for (i, f) in self.fan.iter().enumerate() {
-            if f.rays < 2 {
-                return Err((format!("sensor.fan[{i}].rays"), "needs at least 2".into()));
-            }
-            let finite = [f.tilt, f.roll, f.fov].iter().all(|x| x.is_finite());
-            if !finite || f.fov <= 0.0 || f.fov >= std::f64::consts::PI {
-                return Err((
-                    format!("sensor.fan[{i}]"),
-                    "tilt, roll finite and fov in (0, pi)".into(),
-                ));
-            }
+            let key = |k: &str| format!("sensor.fan[{}].{k}", i + 1);
+            Count::new(2, 4096)
+                .check(f.rays)
+                .map_err(|r| (key("rays"), r))?;
+            turn.check(f.tilt).map_err(|r| (key("tilt"), r))?;
+            turn.check(f.roll).map_err(|r| (key("roll"), r))?;
+            Range::open(0.0, PI, "rad")
+                .check(f.fov)
+                .map_err(|r| (key("fov"), r))?;
+        }
+        let rays: usize = self.fan.iter().map(|f| f.rays).sum();
+        let per_cycle = self.scans_per_cycle(dt) as f64 * rays as f64;
+        if per_cycle > MAX_RAYS_PER_CYCLE as f64 {
+            return Err((
+                "sensor.rate".into(),
+                format!(
+                    "{} scans a cycle (rate {} Hz x dt {} s) of {rays} rays is {per_cycle} rays a cycle; at most {MAX_RAYS_PER_CYCLE}",
+                    self.scans_per_cycle(dt),
+                    Shown(self.rate),
+                    Shown(dt)
+                ),
+            ));
         }
         Ok(())
     }
@@ -94,11 +127,17 @@ impl SensorConfig {
         self.fan.iter().map(|f| f.rays).max().unwrap_or(0)
     }
 
-    /// Scans of every fan in a control cycle of `dt`.
+    /// Scans of every fan in a control cycle of `dt`: `rate dt` rounded
+    /// half away from zero, at least one (docs/sensing.md, "The scan
+    /// format"; the Python plant rounds the same way).
     pub fn scans_per_cycle(&self, dt: f64) -> usize {
+        // rate and dt are checked (at most 1000 Hz x 1 s): the cast is exact
         ((self.rate * dt).round() as usize).max(1)
     }
 }
+
+/// The most rays a sensor may cast in one control cycle (all fans, all scans).
+pub const MAX_RAYS_PER_CYCLE: usize = 100_000;
 
 /// The sensor's origin, world frame, for a head at `head` with head-link
 /// frame `r1` (columns: rearward, right, up).

@@ -42,6 +42,7 @@ struct SetupFile {
 /// The start of `[initial]` (its other keys are the simulation's).
 #[derive(Deserialize)]
 struct Start {
+    #[serde(deserialize_with = "kinematics::file::exact")]
     head: [f64; 2],
     heading: f64,
 }
@@ -71,7 +72,7 @@ impl Setup {
         start: [f64; 3],
     ) -> Result<(), FileError> {
         sensor
-            .check()
+            .check(self.params.dt)
             .map_err(|(k, r)| FileError::at_key(&self.file, text, &k, r))?;
         self.sensor = Some(sensor);
         self.start = Some(start);
@@ -104,6 +105,9 @@ impl Setup {
             .map_err(|e| at("robot", format!("cannot use the robot file ({e})")))?;
         terrain.check().map_err(|e| match e {
             SetupError::TerrainNotFinite(key) => at(&format!("terrain.{key}"), e.to_string()),
+            SetupError::TerrainOutOfRange { key, ref reason } => {
+                at(&format!("terrain.{key}"), reason.clone())
+            }
             _ => at("terrain.theta_front", e.to_string()),
         })?;
         params.check(&geometry).map_err(|e| match e {

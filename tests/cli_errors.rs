@@ -128,7 +128,10 @@ fn a_closed_pipe_ends_the_output_quietly() {
 /// range and panicked in plotters (exit 101). It now writes its outputs and
 /// fails its `crossed` bar with exit 1.
 #[test]
-fn a_run_shorter_than_one_cycle_writes_its_outputs_and_fails_its_bars() {
+/// Issues 40.1, 40.9, 40.10: the shortest run allowed (ten cycles) never
+/// leaves the approach: it writes every output, fails `crossed`, says n/a
+/// for the bars with nothing to judge and names the phase it stayed in.
+fn a_run_that_never_reaches_the_edge_writes_its_outputs_and_says_where_it_stayed() {
     let dir = std::env::temp_dir().join(format!("snakecross-short-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let text = std::fs::read_to_string(root().join("scenarios/condition1.toml")).unwrap();
@@ -136,7 +139,7 @@ fn a_run_shorter_than_one_cycle_writes_its_outputs_and_fails_its_bars() {
         .lines()
         .map(|l| {
             if l.starts_with("duration = ") {
-                "duration = 0.05".to_string()
+                "duration = 2.0".to_string()
             } else {
                 l.to_string()
             }
@@ -158,5 +161,24 @@ fn a_run_shorter_than_one_cycle_writes_its_outputs_and_fails_its_bars() {
     assert!(stderr.contains("failed its bars: crossed"), "{stderr}");
     for file in ["summary.txt", "motion.svg", "replay.html"] {
         assert!(out_dir.join(file).is_file(), "{file} not written");
+    }
+    let summary = std::fs::read_to_string(out_dir.join("summary.txt")).unwrap();
+    for expected in [
+        "reached the front plane: NO; it ended in the approach, where it had been since t = 0.0 s (10 cycles",
+        "n/a  head_error: no cycle after the head adaptive motion",
+        "n/a  r_at_switch:",
+        "straddling: n/a (the run never straddled)",
+        "FAIL crossed:",
+    ] {
+        assert!(
+            summary.contains(expected),
+            "expected {expected:?} in:\n{summary}"
+        );
+    }
+    for placeholder in ["inf", "NaN"] {
+        assert!(
+            !summary.contains(placeholder),
+            "{placeholder} in:\n{summary}"
+        );
     }
 }

@@ -13,7 +13,8 @@ fn long_scenario(tag: &str) -> (PathBuf, PathBuf) {
     std::fs::create_dir_all(&dir).unwrap();
     let text = std::fs::read_to_string(root.join("scenarios/condition1.toml"))
         .unwrap()
-        .replace("duration = 320.0", "duration = 1e6");
+        // the longest run the log bound allows at dt = 0.2 s (100,000 cycles)
+        .replace("duration = 320.0", "duration = 19000.0");
     let file = dir.join("long.toml");
     std::fs::write(&file, text).unwrap();
     (file, dir.join("out"))
@@ -56,9 +57,12 @@ fn ctrl_c_leaves_a_valid_truncated_log() {
         .unwrap();
     assert!(status.success());
     let exit = child.wait().unwrap();
-    assert!(
-        exit.success(),
-        "the interrupted run should end cleanly: {exit:?}"
+    // issue 40.14: an interrupted run is no pass: it exits 130 (as a shell
+    // reports an interrupted command), its outputs written
+    assert_eq!(
+        exit.code(),
+        Some(130),
+        "the interrupted run should end with 130: {exit:?}"
     );
     let text = std::fs::read_to_string(out.join("log.csv")).unwrap();
     assert_eq!(text.lines().last(), Some("# end: interrupted"));

@@ -214,6 +214,24 @@ fn hostile_lines(good_text: &str) -> Vec<(Vec<u8>, &'static str, &'static str)> 
             "terrain",
             "terrain_too_steep",
         ),
+        (
+            good_text
+                .replace(
+                    "}",
+                    ",\"terrain\":{\"p_front\":[0,0,1e308],\"theta_front\":[0,0,0]}}",
+                )
+                .into_bytes(),
+            "terrain",
+            "terrain_out_of_range",
+        ),
+        (
+            // issue 41.7: a head 1e300 m away along the plane is an outlier
+            good_text
+                .replace("[0.2,0.146,0.029]", "[1e300,0.146,0.029]")
+                .into_bytes(),
+            "measurement",
+            "head_jumped",
+        ),
         (deep.into_bytes(), "json", "not_an_object"),
         (
             format!("{{\"t\":{}}}", "[".repeat(10_000)).into_bytes(),

@@ -652,7 +652,23 @@ fn a_refused_protocol_line_changes_nothing() {
         let good = line(0.2 * k as f64, &scans_of(&mut reader, &truth, &head));
         valid += &format!("{good}\n");
         if k > 0 {
-            let mut refused = line(-1.0, &scans_of(&mut reader, &other, &head));
+            // three kinds of refused line, each with other scans and terrain:
+            // time going back; at this line's own time, a reflected head
+            // frame (issue 41.7), and a head 1e308 m away (an outlier)
+            let t = 0.2 * k as f64;
+            let mut refused = match k % 3 {
+                0 => line(-1.0, &scans_of(&mut reader, &other, &head)),
+                1 => {
+                    let mut l = line(t, &scans_of(&mut reader, &other, &head));
+                    l["head_frame"] = serde_json::json!((-r1.transpose()).as_slice());
+                    l
+                }
+                _ => {
+                    let mut l = line(t, &scans_of(&mut reader, &other, &head));
+                    l["head_position"] = serde_json::json!([1e308, head.y, head.z]);
+                    l
+                }
+            };
             refused["terrain"] = serde_json::json!({
                 "p_front": [0.3, 0.0, 0.04],
                 "theta_front": [0.1, 0.05, 0.3],
@@ -681,7 +697,10 @@ fn a_refused_protocol_line_changes_nothing() {
     let mut refusals = 0;
     for (k, reply) in with_refused.iter().enumerate() {
         if k % 2 == 1 {
-            assert_eq!(reply["error"]["code"], "time_went_back", "{reply}");
+            let code = ["time_went_back", "bad_head_frame", "head_jumped"][(k / 2 + 1) % 3];
+            assert_eq!(reply["error"]["code"], code, "{reply}");
+            let message = reply["error"]["message"].as_str().unwrap();
+            assert!(message.len() < 300, "a short message: {message}");
             refusals += 1;
         } else {
             assert_eq!(reply, &alone[k / 2], "valid line {}", k / 2 + 1);

@@ -219,7 +219,7 @@ fn bad_scenario_files_name_the_file_the_field_and_the_reason() {
         (
             good.replace("dt = 0.2 ", "dt = -0.2 "),
             "controller.dt",
-            "positive",
+            "must be in [0.001, 1] s, found -0.2",
         ),
         (
             good.replace("k_v = 3.0 ", "k_vv = 3.0 "),
@@ -255,12 +255,12 @@ fn bad_scenario_files_name_the_file_the_field_and_the_reason() {
         (
             format!("{good}\n[faults]\nservo_error = 1.5\n"),
             "faults.servo_error",
-            "within (-1, 1)",
+            "must be in (-1, 1), found 1.5",
         ),
         (
             format!("{good}\n[faults]\njoint_noise = -0.01\n"),
             "faults.joint_noise",
-            "not negative",
+            "must be in [0, 1] rad, found -0.01",
         ),
         (
             good.replace("# head_feedback = 0.0 ", "head_feedback = 1.5 "),

@@ -48,7 +48,66 @@ fn the_ci_family_passes_every_bar() {
         "{table}"
     );
     assert!(std::fs::metadata(out.join("sweep.svg")).unwrap().len() > 1000);
+    assert!(!out.join("sweep.csv.partial").exists());
+    resume_jobs_and_only_agree_with(&table, &out);
     std::fs::remove_dir_all(&out).ok();
+}
+
+/// Issue 40.11, against the CI family's full `table`: a sweep interrupted
+/// after four rows (its `.partial` kept) goes on from them, on one thread,
+/// to the same table byte for byte; `--only 3` writes the run's scenario
+/// file, and `run` on that file gives the summary `--only` gave.
+fn resume_jobs_and_only_agree_with(table: &str, out: &std::path::Path) {
+    let resumed = out.join("resumed");
+    std::fs::create_dir_all(&resumed).unwrap();
+    let partial: Vec<&str> = table.lines().take(1 + 4).collect();
+    std::fs::write(resumed.join("sweep.csv.partial"), partial.join("\n") + "\n").unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_snakecross"))
+        .args(["sweep", "families/ci.toml", "--jobs", "1", "--out"])
+        .arg(&resumed)
+        .current_dir(root())
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(stdout.contains("on 1 threads; 4 runs kept"), "{stdout}");
+    assert_eq!(
+        std::fs::read_to_string(resumed.join("sweep.csv")).unwrap(),
+        table
+    );
+    let only = out.join("only");
+    let o = Command::new(env!("CARGO_BIN_EXE_snakecross"))
+        .args(["sweep", "families/ci.toml", "--only", "3", "--out"])
+        .arg(&only)
+        .current_dir(root())
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{stdout}");
+    assert!(
+        stdout.contains("m (a step up), roll"),
+        "the drawn terrain with units: {stdout}"
+    );
+    let file = only.join("run003.toml");
+    assert!(file.is_file(), "{stdout}");
+    let again = out.join("again");
+    let o = Command::new(env!("CARGO_BIN_EXE_snakecross"))
+        .arg("run")
+        .arg(&file)
+        .arg("--out")
+        .arg(&again)
+        .current_dir(root())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        std::fs::read_to_string(again.join("summary.txt")).unwrap(),
+        std::fs::read_to_string(only.join("run003/summary.txt")).unwrap()
+    );
 }
 
 /// The listed runs of `families/ci_sensed.toml`, crossed with the range

@@ -8,6 +8,16 @@ pub enum SetupError {
     /// A terrain value (`p_front` or `theta_front`, named) is NaN or infinite.
     #[error("terrain `{0}` is not finite")]
     TerrainNotFinite(&'static str),
+    /// A terrain value is finite but out of its range: the origin beyond
+    /// the world's scale ([`kinematics::range::WORLD`]), an angle beyond a
+    /// full turn.
+    #[error("terrain `{key}` {reason}")]
+    TerrainOutOfRange {
+        /// `p_front` or `theta_front`.
+        key: &'static str,
+        /// The range and the value found.
+        reason: String,
+    },
     #[error(
         "the front plane is too steep to cross: its normal is {tilt_deg:.1} degrees from vertical (at most {max_deg:.0})"
     )]
@@ -50,6 +60,7 @@ impl SetupError {
     pub fn code(&self) -> &'static str {
         match self {
             SetupError::TerrainNotFinite(_) => "terrain_not_finite",
+            SetupError::TerrainOutOfRange { .. } => "terrain_out_of_range",
             SetupError::TooSteep { .. } => "terrain_too_steep",
             SetupError::Parameter { .. } => "parameter",
             SetupError::Sizes { .. } => "robot_sizes",
@@ -60,8 +71,25 @@ impl SetupError {
 /// How far a measured joint may be beyond `psi_lim` before the measurement is refused \[rad\].
 pub const JOINT_TOLERANCE: f64 = 0.05;
 
+/// The largest measurement time accepted \[s\]: a clock counting seconds
+/// since 1970 is within it (about 1.8e9 s in 2026) with sub-microsecond
+/// resolution left.
+pub const MAX_TIME: f64 = 1e12;
+
+/// The longest gap between two measurements accepted \[s\]: past it the
+/// robot and its world may have changed beyond what the controller knows;
+/// a new controller is the way to go on.
+pub const MAX_TIME_GAP: f64 = 60.0;
+
 /// How far the head may be from the plane it should rest on before the measurement is refused \[m\].
 pub const HEAD_PLANE_TOLERANCE: f64 = 0.05;
+
+/// How far beyond what its joints can move it in the elapsed time the head
+/// may be from its last accepted position before a measurement is refused
+/// as an outlier \[m\]: room for localisation noise and a slipping wheel
+/// (the scenarios' noise is a few millimetres), far below any jump that
+/// would end a phase.
+pub const HEAD_JUMP_TOLERANCE: f64 = 0.1;
 
 /// Why a cycle produced no command.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
@@ -83,7 +111,8 @@ pub enum ControlError {
         limit: f64,
     },
     #[error(
-        "the head is {distance:.3} m from the {plane} plane it should rest on (tolerance {tolerance} m)"
+        "the head is {} m from the {plane} plane it should rest on (tolerance {tolerance} m)",
+        kinematics::range::Rounded(*.distance)
     )]
     /// The head is further than [`HEAD_PLANE_TOLERANCE`] from the plane the
     /// phase rests it on.
@@ -95,6 +124,24 @@ pub enum ControlError {
         /// The tolerance \[m\].
         tolerance: f64,
     },
+    /// The head is further from its last accepted position than the robot
+    /// can move it in the time between (the plausibility check of
+    /// [`HEAD_JUMP_TOLERANCE`] and [`crate::Controller::step`]): one outlier
+    /// of the head's localisation must not switch the phase for good.
+    #[error(
+        "the head moved {} m since the last accepted measurement, {} s before; the robot can move it at most {} m in that time",
+        kinematics::range::Rounded(*.distance),
+        kinematics::range::Rounded(*.elapsed),
+        kinematics::range::Rounded(*.allowed)
+    )]
+    HeadJumped {
+        /// How far the head is from its last accepted position \[m\].
+        distance: f64,
+        /// The time since that measurement \[s\].
+        elapsed: f64,
+        /// The most the robot can move it in that time \[m\].
+        allowed: f64,
+    },
     /// The generated kinematics have no entry for this configuration.
     #[error(transparent)]
     Unsupported(#[from] UnsupportedConfig),
@@ -104,6 +151,23 @@ pub enum ControlError {
         /// This measurement's time \[s\].
         t: f64,
         /// The previous measurement's time \[s\].
+        previous: f64,
+    },
+    /// The measurement's time is beyond [`MAX_TIME`], or more than
+    /// [`MAX_TIME_GAP`] after the previous one's: an outlier of the clock,
+    /// which would otherwise end the session (every later time would be
+    /// "before" it).
+    #[error(
+        "time {} s is an outlier: at most {} s in magnitude and {} s after the previous measurement's ({} s)",
+        kinematics::range::Shown(*.t),
+        kinematics::range::Shown(MAX_TIME),
+        MAX_TIME_GAP,
+        kinematics::range::Shown(*.previous)
+    )]
+    TimeJumped {
+        /// This measurement's time \[s\].
+        t: f64,
+        /// The previous measurement's time \[s\] (`-inf` before the first).
         previous: f64,
     },
     /// A computation (named) gave a non-finite value; no command is given.
@@ -119,8 +183,10 @@ impl ControlError {
             ControlError::HeadAxis(_) => "head_axis_not_unit",
             ControlError::JointBeyondLimit { .. } => "joint_beyond_limit",
             ControlError::HeadOffPlane { .. } => "head_off_plane",
+            ControlError::HeadJumped { .. } => "head_jumped",
             ControlError::Unsupported(_) => "unsupported_configuration",
             ControlError::TimeWentBack { .. } => "time_went_back",
+            ControlError::TimeJumped { .. } => "time_jumped",
             ControlError::Numerical(_) => "numerical",
         }
     }

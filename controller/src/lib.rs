@@ -100,6 +100,9 @@ pub struct Controller<R, const N: usize, const NJ: usize, const MC: usize> {
     feedback: HeadFeedback,
     /// The support margin's trend, for the governor's look ahead.
     trend: MarginTrend,
+    /// The head position and time of the last measurement acted on: the
+    /// reference of the outlier check ([`Model::check_jump`]).
+    last_head: Option<([f64; 3], f64)>,
 }
 
 impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>
@@ -126,6 +129,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             observer: JointObserver::new(),
             feedback: HeadFeedback::default(),
             trend: MarginTrend::default(),
+            last_head: None,
         })
     }
 
@@ -161,25 +165,34 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
 
     /// One control cycle: the joint rates to hold until the next one.
     ///
-    /// A refused measurement (`Err`) gives no command; the controller then
-    /// takes it that the joints stopped (the joint-angle observer predicts
-    /// no motion after the last command's cycle until the next command) and
-    /// is otherwise left as it was.
+    /// A measurement the robot cannot have produced (not finite, time going
+    /// back, a joint beyond its limit, the head off its plane or further
+    /// from its last accepted position than the joints can move it) is
+    /// refused (`Err`) before anything changes: the controller is left
+    /// exactly as it was. A cycle that fails later (a numerical failure)
+    /// gives no command either; the controller then takes it that the joints
+    /// stopped (the joint-angle observer predicts no motion after the last
+    /// command's cycle until the next command).
     pub fn step(&mut self, m: &Measurement<NJ>) -> Result<Command<NJ>, ControlError> {
-        if m.t.is_finite() && m.t >= self.observer.last_t() {
-            self.observer.predict(m.t, self.model.params.dt);
-        }
+        self.check_measurement(m)?;
+        self.observer.predict(m.t, self.model.params.dt);
         let result = self.try_step(m);
-        if result.is_err() {
-            self.observer.commanded([0.0; NJ]);
+        match result {
+            Ok(_) => self.last_head = Some((m.head_position, m.t)),
+            Err(_) => self.observer.commanded([0.0; NJ]),
         }
         result
     }
 
-    fn try_step(&mut self, m: &Measurement<NJ>) -> Result<Command<NJ>, ControlError> {
+    /// Refuse a measurement the robot cannot have produced; changes nothing.
+    fn check_measurement(&self, m: &Measurement<NJ>) -> Result<(), ControlError> {
         Model::<R, N, NJ, MC>::check(m, self.observer.last_t())?;
         let plane = self.phase.resting_plane(&self.model);
         self.model.check_ranges(m, plane)?;
+        self.model.check_jump(m, self.last_head)
+    }
+
+    fn try_step(&mut self, m: &Measurement<NJ>) -> Result<Command<NJ>, ControlError> {
         let p = self.model.params;
         let m = &self.observer.filter(m, p.joint_filter, p.observer_warm_up);
         let (mut cmd, predicted) = if self.observer.warming_up(m.t, p.observer_warm_up) {

@@ -119,6 +119,17 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
                 previous: last_t,
             });
         }
+        let gap = if last_t.is_finite() {
+            m.t - last_t
+        } else {
+            0.0
+        };
+        if m.t.abs() > crate::error::MAX_TIME || gap > crate::error::MAX_TIME_GAP {
+            return Err(ControlError::TimeJumped {
+                t: m.t,
+                previous: last_t,
+            });
+        }
         if !m.head_position.iter().all(|x| x.is_finite()) {
             return Err(ControlError::NotFinite("head_position"));
         }
@@ -131,6 +142,44 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         let norm = Vector3::from(m.head_axis).norm();
         if (norm - 1.0).abs() > 1e-6 {
             return Err(ControlError::HeadAxis(norm));
+        }
+        Ok(())
+    }
+
+    /// The fastest the head can move \[m/s\]: every joint at the speed limit,
+    /// each turning the head about itself at its distance along the chain
+    /// (`psi_dot_max sum_k (l_1 + ... + l_k)`, k over the joints).
+    pub fn max_head_speed(&self) -> f64 {
+        let g = self.geometry();
+        let mut along = 0.0;
+        let mut sum = 0.0;
+        for k in 1..=g.joints() {
+            along += g.link(k);
+            sum += along;
+        }
+        g.joint_speed_limit * sum
+    }
+
+    /// Refuse a head position further from `last` (position and time of the
+    /// last accepted measurement) than the robot can move it by `m.t`,
+    /// with [`crate::error::HEAD_JUMP_TOLERANCE`] to spare.
+    pub fn check_jump(
+        &self,
+        m: &Measurement<NJ>,
+        last: Option<([f64; 3], f64)>,
+    ) -> Result<(), ControlError> {
+        let Some((p0, t0)) = last else {
+            return Ok(());
+        };
+        let d = Vector3::from(m.head_position) - Vector3::from(p0);
+        let elapsed = m.t - t0;
+        let allowed = crate::error::HEAD_JUMP_TOLERANCE + self.max_head_speed() * elapsed;
+        if d.norm() > allowed {
+            return Err(ControlError::HeadJumped {
+                distance: d.norm(),
+                elapsed,
+                allowed,
+            });
         }
         Ok(())
     }

@@ -1,6 +1,8 @@
 //! Controller parameters: Table 1 of the paper plus the choices it leaves open.
 
+use kinematics::range::Range;
 use kinematics::{Geometry, Redundancy};
+use std::f64::consts::TAU;
 
 /// Every number the controller uses, in the manner of rapier's
 /// `IntegrationParameters`: each field says its unit, the range
@@ -22,26 +24,28 @@ use kinematics::{Geometry, Redundancy};
     serde(deny_unknown_fields)
 )]
 pub struct Params {
-    /// Control cycle: the time a command is held \[s\]; > 0; 0.2 (the
-    /// paper's). The step-down and family scenarios use 0.05.
+    /// Control cycle: the time a command is held \[s\]; 0.001 to 1 (and at
+    /// most a tenth of a scenario's run); 0.2 (the paper's). The step-down and family scenarios use 0.05.
     pub dt: f64,
     /// `K_p` of (26): the head tracking gains on `x`, `y` and heading
-    /// \[1/s\]; each > 0; `[1, 1, 1]`.
+    /// \[1/s\]; each in (0, 2 / dt] (a discrete loop's error grows past it); `[1, 1, 1]`.
+    #[cfg_attr(feature = "serde", serde(deserialize_with = "kinematics::file::exact"))]
     pub k_p: [f64; 3],
     /// `K_c` of (31): the connection part's gains on `d`, `a_phi`, `l_phi`
-    /// \[1/s\]; each > 0; `[1, 1, 1]`.
+    /// \[1/s\]; each in (0, 2 / dt]; `[1, 1, 1]`.
+    #[cfg_attr(feature = "serde", serde(deserialize_with = "kinematics::file::exact"))]
     pub k_c: [f64; 3],
     /// `k_v` of the redundancy term `l = k_v eta^T` (37)-(39) while
-    /// straddling \[1\]; >= 0; 3.
+    /// straddling \[1\]; 0 to 100; 3.
     pub k_v: f64,
-    /// `d_d` of (37): the height a lifted wheel is driven to \[m\]; > 0; 0.272.
+    /// `d_d` of (37): the height a lifted wheel is driven to \[m\]; (0, 10]; 0.272.
     pub d_d: f64,
     /// `d_r` of (38): the height over which the lifting term acts \[m\];
-    /// > 0; 0.272.
+    /// (0, 10]; 0.272.
     pub d_r: f64,
-    /// `g1` of (39): the weight of the joint-limit term \[1\]; > 0; 0.7.
+    /// `g1` of (39): the weight of the joint-limit term \[1\]; (0, 100]; 0.7.
     pub g1: f64,
-    /// `g2` of (39): the weight of the lifting term \[1\]; > 0; 0.3.
+    /// `g2` of (39): the weight of the lifting term \[1\]; (0, 100]; 0.3.
     pub g2: f64,
     /// `n_c_min` of (15): the fewest wheels of the connection part \[1\];
     /// 2 to `n_c_max`; 3.
@@ -51,42 +55,43 @@ pub struct Params {
     /// are generated up to it); 4.
     pub n_c_max: usize,
     /// `eps_d` of (14): how far past the edge a wheel must be before it is
-    /// lowered \[m\]; finite (negative: behind the edge, before a step down);
+    /// lowered \[m\]; -1 to 1 (negative: behind the edge, before a step down);
     /// 0.06 (the paper's 0.029 passed fewer families).
     pub eps_d: f64,
     /// `eps_psi` of (18): how close to zero `c_psi_1` must be to end a
-    /// front-end transition \[rad\]; > 0; 1 degree.
+    /// front-end transition \[rad\]; (0, 0.5]; 1 degree.
     pub eps_psi: f64,
-    /// `v_p` of target (46): the head's forward speed \[m/s\]; > 0; 0.01.
+    /// `v_p` of target (46): the head's forward speed \[m/s\]; (0, 1]; 0.01.
     pub v_p: f64,
-    /// `A` of target (46): the sideways swing's amplitude \[m\]; >= 0; 0.25.
+    /// `A` of target (46): the sideways swing's amplitude \[m\]; 0 to 10; 0.25.
     pub amplitude: f64,
-    /// `T` of target (46): the sideways swing's period \[s\]; > 0; 90.
+    /// `T` of target (46): the sideways swing's period \[s\]; (0, 1e5]; 90.
     pub period: f64,
     /// `theta_hd` of target (46): the head's heading on the front plane
-    /// \[rad\]; finite; pi.
+    /// \[rad\]; -2 pi to 2 pi; pi.
     pub theta_hd: f64,
     /// Time over which a new target is interpolated from the value at a
-    /// switch \[s\]; >= 0; 2.5.
+    /// switch \[s\]; 0 to 1e4; 2.5.
     pub interpolation_time: f64,
     /// Time over which `k_v` ramps up after a wheel joins or leaves the
-    /// connection part \[s\]; >= 0; 0 (at full strength at once, as the paper).
+    /// connection part \[s\]; 0 to 1e4; 0 (at full strength at once, as the paper).
     pub lift_ramp_time: f64,
     /// The head adaptive motion starts when the head is this close to the
-    /// edge, measured along the rear plane \[m\]; finite; 0.025.
+    /// edge, measured along the rear plane \[m\]; -1 to 1; 0.025.
     pub ham_start_distance: f64,
     /// `k_v` of the head adaptive motion's lifting term (the joint-limit
-    /// term is off there) \[1\]; >= 0 (0: minimal-norm joint motion); 0.5.
+    /// term is off there) \[1\]; 0 to 100 (0: minimal-norm joint motion); 0.5.
     pub ham_k_v: f64,
     /// Speed at which the target of `d_1` moves in the head adaptive
-    /// motion \[m/s\]; > 0; 0.01 (the interpolation lasts at least
+    /// motion \[m/s\]; (0, 1]; 0.01 (the interpolation lasts at least
     /// `interpolation_time`).
     pub ham_speed: f64,
     /// The head adaptive motion ends when `r_h` is this close to its target
-    /// after the interpolation: `d_1` \[m\] and the two angles \[rad\]; each > 0;
-    /// `[0.001, 0.5 degree]`.
+    /// after the interpolation: `d_1` \[m\], in (0, 0.1], and the two angles
+    /// \[rad\], in (0, 0.5]; `[0.001, 0.5 degree]`.
+    #[cfg_attr(feature = "serde", serde(deserialize_with = "kinematics::file::exact"))]
     pub ham_tolerance: [f64; 2],
-    /// ... and has stayed that close for this long \[s\]; >= 0; 0 (serde
+    /// ... and has stayed that close for this long \[s\]; 0 to 1e4; 0 (serde
     /// default 0).
     #[cfg_attr(feature = "serde", serde(default))]
     pub ham_settle_time: f64,
@@ -95,14 +100,14 @@ pub struct Params {
     #[cfg_attr(feature = "serde", serde(default = "one"))]
     pub joint_filter: f64,
     /// For this long after the first measurement the joints are held
-    /// still while the observer averages the measurements \[s\]; >= 0
+    /// still while the observer averages the measurements \[s\]; 0 to 1e4
     /// (0: none); 0 (serde default 0; 5 under encoder noise).
     #[cfg_attr(feature = "serde", serde(default))]
     pub observer_warm_up: f64,
-    /// Gain holding the flat parts' pitch joints at zero \[1/s\]; >= 0; 1.
+    /// Gain holding the flat parts' pitch joints at zero \[1/s\]; 0 to 2 / dt; 1.
     pub k_hold: f64,
     /// Pitch joints of the flat parts within this of zero are left alone
-    /// \[rad\]; >= 0 (0: always held, as the paper); 0 (serde default 0;
+    /// \[rad\]; 0 to 0.5 (0: always held, as the paper); 0 (serde default 0;
     /// 0.005 under encoder noise, where the hold would otherwise move joints
     /// that are at zero by the noise).
     #[cfg_attr(feature = "serde", serde(default))]
@@ -117,20 +122,20 @@ pub struct Params {
     pub head_feedback: f64,
     /// Support governor (`rules::support_governor`): the sideways swing of
     /// (46) runs at full speed while the predicted support margin is at
-    /// least this \[m\]; finite; 0.06 (serde default). `margin_go <=
+    /// least this \[m\]; -1 to 1; 0.06 (serde default). `margin_go <=
     /// margin_stop` makes the slowing a step at `margin_stop`.
     #[cfg_attr(feature = "serde", serde(default = "default_margin_go"))]
     pub margin_go: f64,
     /// Support governor: the swing stands still at this predicted margin,
     /// slows linearly from `margin_go`, and runs back below it (full speed
-    /// back at `margin_stop - (margin_go - margin_stop)`) \[m\]; finite; 0.03
+    /// back at `margin_stop - (margin_go - margin_stop)`) \[m\]; -1 to 1; 0.03
     /// (serde default).
     #[cfg_attr(feature = "serde", serde(default = "default_margin_stop"))]
     pub margin_stop: f64,
     /// Support governor: below `margin_stop`, (46)'s line also shifts
     /// sideways toward the inside of the support's nearest edge at up to
     /// this many times (46)'s own sideways speed `2 pi A / T` (full at
-    /// `margin_go - margin_stop` below `margin_stop`) \[1\]; >= 0 (0: no
+    /// `margin_go - margin_stop` below `margin_stop`) \[1\]; 0 to 100 (0: no
     /// shift); 2 (serde default).
     #[cfg_attr(feature = "serde", serde(default = "default_support_shift"))]
     pub support_shift: f64,
@@ -138,7 +143,7 @@ pub struct Params {
     /// on the margin predicted for the landing, at most this far ahead: the
     /// present margin plus its rate, where falling, times the time the
     /// wheel needs to reach the edge at `v_p`
-    /// ([`crate::rules::support_governor::MarginTrend`]) \[s\]; >= 0 (0: on the
+    /// ([`crate::rules::support_governor::MarginTrend`]) \[s\]; 0 to 1e4 (0: on the
     /// present margin); 5 (serde default).
     #[cfg_attr(feature = "serde", serde(default = "default_margin_lookahead"))]
     pub margin_lookahead: f64,
@@ -148,11 +153,11 @@ pub struct Params {
     #[cfg_attr(feature = "serde", serde(default))]
     pub rules: Rules,
     /// Damped least squares: the damping starts where the task matrix's
-    /// smallest singular value falls below this \[1\]; > 0; 0.05.
+    /// smallest singular value falls below this \[1\]; (0, 10]; 0.05.
     pub dls_threshold: f64,
     /// Damped least squares: the damping `lambda` reached at a singular
     /// value of zero (`lambda^2 = lambda_max^2 (1 - (sigma / threshold)^2)`
-    /// below the threshold) \[1\]; >= 0; 0.05.
+    /// below the threshold) \[1\]; 0 to 10; 0.05.
     pub dls_max_damping: f64,
     /// The values that replace some of these before a step down
     /// ([`Params::for_terrain`]); `None` (serde default): the same values
@@ -251,18 +256,18 @@ impl Default for Rules {
     serde(deny_unknown_fields)
 )]
 pub struct StepDown {
-    /// Replaces [`Params::eps_d`] \[m\]; finite; -0.14 in
+    /// Replaces [`Params::eps_d`] \[m\]; -1 to 1; -0.14 in
     /// `scenarios/paper_any.toml` (the wheel lowered 14 cm past the edge).
     pub eps_d: f64,
-    /// Replaces [`Params::k_v`] \[1\]; >= 0; 6 in `scenarios/paper_any.toml`.
+    /// Replaces [`Params::k_v`] \[1\]; 0 to 100; 6 in `scenarios/paper_any.toml`.
     pub k_v: f64,
-    /// Replaces [`Params::d_d`] \[m\]; > 0; 0.1 in `scenarios/paper_any.toml`.
+    /// Replaces [`Params::d_d`] \[m\]; (0, 10]; 0.1 in `scenarios/paper_any.toml`.
     pub d_d: f64,
-    /// Replaces [`Params::d_r`] \[m\]; > 0; 0.1 in `scenarios/paper_any.toml`.
+    /// Replaces [`Params::d_r`] \[m\]; (0, 10]; 0.1 in `scenarios/paper_any.toml`.
     pub d_r: f64,
-    /// Replaces [`Params::ham_k_v`] \[1\]; >= 0; 1 in `scenarios/paper_any.toml`.
+    /// Replaces [`Params::ham_k_v`] \[1\]; 0 to 100; 1 in `scenarios/paper_any.toml`.
     pub ham_k_v: f64,
-    /// Replaces [`Params::amplitude`], `A` of (46) \[m\]; >= 0; 0.1 in
+    /// Replaces [`Params::amplitude`], `A` of (46) \[m\]; 0 to 10; 0.1 in
     /// `scenarios/paper_any.toml`: the head swings less, since the swing
     /// bends the connection part's yaw joints toward their limits while it
     /// straddles the corner, and a step down needs no undulation to climb.
@@ -371,76 +376,19 @@ impl Params {
 
     /// Refuse parameters the controller cannot run with on a robot of
     /// `geometry`: the only validator of controller values (a scenario
-    /// file's `[controller]` table is checked here too).
+    /// file's `[controller]` table is checked here too). Each value must
+    /// lie in its range of [`Params::ranges`].
     pub fn check(&self, geometry: &Geometry) -> Result<(), crate::error::SetupError> {
         let bad = |name: &'static str, reason: String| {
             Err(crate::error::SetupError::Parameter { name, reason })
         };
-        let positive = [
-            ("dt", self.dt),
-            ("d_d", self.d_d),
-            ("d_r", self.d_r),
-            ("g1", self.g1),
-            ("g2", self.g2),
-            ("eps_psi", self.eps_psi),
-            ("v_p", self.v_p),
-            ("period", self.period),
-            ("ham_speed", self.ham_speed),
-            ("dls_threshold", self.dls_threshold),
-        ]
-        .into_iter()
-        .chain(self.k_p.map(|k| ("k_p", k)))
-        .chain(self.k_c.map(|k| ("k_c", k)))
-        .chain(self.ham_tolerance.map(|k| ("ham_tolerance", k)));
-        for (name, v) in positive {
-            if !(v.is_finite() && v > 0.0) {
-                return bad(name, format!("must be finite and positive, found {v}"));
-            }
-        }
-        let non_negative = [
-            ("k_v", self.k_v),
-            ("amplitude", self.amplitude),
-            ("interpolation_time", self.interpolation_time),
-            ("lift_ramp_time", self.lift_ramp_time),
-            ("ham_k_v", self.ham_k_v),
-            ("ham_settle_time", self.ham_settle_time),
-            ("k_hold", self.k_hold),
-            ("hold_deadband", self.hold_deadband),
-            ("observer_warm_up", self.observer_warm_up),
-            ("dls_max_damping", self.dls_max_damping),
-            ("support_shift", self.support_shift),
-            ("margin_lookahead", self.margin_lookahead),
-        ];
-        for (name, v) in non_negative {
-            if !(v.is_finite() && v >= 0.0) {
-                return bad(name, format!("must be finite and not negative, found {v}"));
-            }
-        }
-        for (name, v) in [
-            ("margin_go", self.margin_go),
-            ("margin_stop", self.margin_stop),
-            ("eps_d", self.eps_d),
-            ("theta_hd", self.theta_hd),
-            ("ham_start_distance", self.ham_start_distance),
-        ] {
-            if !v.is_finite() {
-                return bad(name, format!("must be finite, found {v}"));
+        for (name, values, range) in self.ranges() {
+            if let Err(reason) = range.check_each(values) {
+                return bad(name, reason);
             }
         }
         if let Some(d) = self.step_down {
             d.check()?;
-        }
-        if !(self.joint_filter > 0.0 && self.joint_filter <= 1.0) {
-            return bad(
-                "joint_filter",
-                format!("must be in (0, 1], found {}", self.joint_filter),
-            );
-        }
-        if !(0.0..=1.0).contains(&self.head_feedback) {
-            return bad(
-                "head_feedback",
-                format!("must be in [0, 1], found {}", self.head_feedback),
-            );
         }
         if self.n_c_max != geometry.max_connection_wheels {
             return bad(
@@ -464,36 +412,89 @@ impl Params {
     }
 }
 
+// The ranges of the controller's settings. They bound what makes sense
+// physically for a robot of metres, not the values tuned for the paper's.
+
+/// A height or length the law drives to or acts over \[m\].
+const HEIGHT: Range = Range::above(0.0, 10.0, "m");
+/// A distance along the ground that may lie on either side of the edge \[m\].
+const OFFSET: Range = Range::closed(-1.0, 1.0, "m");
+/// A sideways amplitude \[m\].
+const AMPLITUDE: Range = Range::closed(0.0, 10.0, "m");
+/// A weight of the redundancy terms (37)-(39) \[1\].
+const WEIGHT: Range = Range::closed(0.0, 100.0, "");
+/// A duration a law ramps, waits or looks ahead over \[s\].
+const DURATION: Range = Range::closed(0.0, 1e4, "s");
+/// A speed of the head or of a target \[m/s\].
+const SPEED: Range = Range::above(0.0, 1.0, "m/s");
+/// A per-cycle gain \[1\].
+const SHARE: Range = Range::closed(0.0, 1.0, "");
+
+impl Params {
+    /// Each setting's allowed range, with its name as a file writes it.
+    /// A tracking gain `k` of the discrete loop `e <- (1 - k dt) e` must
+    /// keep `k dt <= 2` (beyond, the error grows every cycle), so the gains'
+    /// range is `(0, 2 / dt]`.
+    #[rustfmt::skip] // a table: one setting a line
+    pub fn ranges(&self) -> [(&'static str, &[f64], Range); 33] {
+        use std::slice::from_ref as one;
+        let cycle = Range::closed(1e-3, 1.0, "s");
+        let dt = if cycle.contains(self.dt) { self.dt } else { 1.0 };
+        let gain = Range::above(0.0, 2.0 / dt, "1/s (at most 2 / dt)");
+        [
+            ("dt", one(&self.dt), cycle),
+            ("k_p", &self.k_p, gain),
+            ("k_c", &self.k_c, gain),
+            ("k_v", one(&self.k_v), WEIGHT),
+            ("d_d", one(&self.d_d), HEIGHT),
+            ("d_r", one(&self.d_r), HEIGHT),
+            ("g1", one(&self.g1), Range::above(0.0, 100.0, "")),
+            ("g2", one(&self.g2), Range::above(0.0, 100.0, "")),
+            ("eps_d", one(&self.eps_d), OFFSET),
+            ("eps_psi", one(&self.eps_psi), Range::above(0.0, 0.5, "rad")),
+            ("v_p", one(&self.v_p), SPEED),
+            ("amplitude", one(&self.amplitude), AMPLITUDE),
+            ("period", one(&self.period), Range::above(0.0, 1e5, "s")),
+            ("theta_hd", one(&self.theta_hd), Range::closed(-TAU, TAU, "rad")),
+            ("interpolation_time", one(&self.interpolation_time), DURATION),
+            ("lift_ramp_time", one(&self.lift_ramp_time), DURATION),
+            ("ham_start_distance", one(&self.ham_start_distance), OFFSET),
+            ("ham_k_v", one(&self.ham_k_v), WEIGHT),
+            ("ham_speed", one(&self.ham_speed), SPEED),
+            ("ham_tolerance", &self.ham_tolerance[..1], Range::above(0.0, 0.1, "m")),
+            ("ham_tolerance", &self.ham_tolerance[1..], Range::above(0.0, 0.5, "rad")),
+            ("ham_settle_time", one(&self.ham_settle_time), DURATION),
+            ("joint_filter", one(&self.joint_filter), Range::above(0.0, 1.0, "")),
+            ("observer_warm_up", one(&self.observer_warm_up), DURATION),
+            ("k_hold", one(&self.k_hold), Range::closed(0.0, 2.0 / dt, "1/s (at most 2 / dt)")),
+            ("hold_deadband", one(&self.hold_deadband), Range::closed(0.0, 0.5, "rad")),
+            ("head_feedback", one(&self.head_feedback), SHARE),
+            ("margin_go", one(&self.margin_go), OFFSET),
+            ("margin_stop", one(&self.margin_stop), OFFSET),
+            ("support_shift", one(&self.support_shift), Range::closed(0.0, 100.0, "")),
+            ("margin_lookahead", one(&self.margin_lookahead), DURATION),
+            ("dls_threshold", one(&self.dls_threshold), Range::above(0.0, 10.0, "")),
+            ("dls_max_damping", one(&self.dls_max_damping), Range::closed(0.0, 10.0, "")),
+        ]
+    }
+}
+
 impl StepDown {
     /// Refuse values the controller cannot run with: the same ranges as
     /// the [`Params`] fields they replace.
     pub fn check(&self) -> Result<(), crate::error::SetupError> {
         let d = self;
-        let bad = |name: &'static str, reason: String| {
-            Err(crate::error::SetupError::Parameter { name, reason })
-        };
-        // the same rules as the values they replace
-        for (name, v, rule) in [
-            ("step_down.d_d", d.d_d, "positive"),
-            ("step_down.d_r", d.d_r, "positive"),
-            ("step_down.k_v", d.k_v, "not negative"),
-            ("step_down.ham_k_v", d.ham_k_v, "not negative"),
-            ("step_down.amplitude", d.amplitude, "not negative"),
-            ("step_down.eps_d", d.eps_d, ""),
+        for (name, v, range) in [
+            ("step_down.d_d", d.d_d, HEIGHT),
+            ("step_down.d_r", d.d_r, HEIGHT),
+            ("step_down.k_v", d.k_v, WEIGHT),
+            ("step_down.ham_k_v", d.ham_k_v, WEIGHT),
+            ("step_down.amplitude", d.amplitude, AMPLITUDE),
+            ("step_down.eps_d", d.eps_d, OFFSET),
         ] {
-            let holds = match rule {
-                "positive" => v > 0.0,
-                "not negative" => v >= 0.0,
-                _ => true,
-            };
-            if !(v.is_finite() && holds) {
-                let and = if rule.is_empty() {
-                    String::new()
-                } else {
-                    format!(" and {rule}")
-                };
-                return bad(name, format!("must be finite{and}, found {v}"));
-            }
+            range
+                .check(v)
+                .map_err(|reason| crate::error::SetupError::Parameter { name, reason })?;
         }
         Ok(())
     }

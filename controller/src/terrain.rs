@@ -7,9 +7,11 @@
 
 use crate::error::SetupError;
 use kinematics::frames::FrontPlane;
+use kinematics::range::{Range, WORLD};
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
+use std::f64::consts::TAU;
 
 /// Largest tilt of the front plane the controller accepts \[deg\].
 pub const MAX_FRONT_TILT_DEG: f64 = 45.0;
@@ -24,15 +26,17 @@ pub const MAX_FRONT_TILT_DEG: f64 = 45.0;
 pub struct Terrain {
     /// `p_front`: the front plane's origin, a point of the edge, in the
     /// world frame \[m\].
+    #[cfg_attr(feature = "serde", serde(deserialize_with = "kinematics::file::exact"))]
     pub p_front: [f64; 3],
     /// `theta_front`: the front plane's roll, pitch and yaw \[rad\] (its
     /// `x` axis is the edge's normal toward the front plane).
+    #[cfg_attr(feature = "serde", serde(deserialize_with = "kinematics::file::exact"))]
     pub theta_front: [f64; 3],
 }
 
 impl Terrain {
-    /// Refuse a terrain the controller cannot work with: not finite, or a
-    /// front plane tilted more than [`MAX_FRONT_TILT_DEG`].
+    /// Refuse a terrain the controller cannot work with: not finite, beyond
+    /// the world's scale, or a front plane tilted more than [`MAX_FRONT_TILT_DEG`].
     pub fn check(&self) -> Result<(), SetupError> {
         front_plane(self).map(|_| ())
     }
@@ -45,6 +49,16 @@ pub(crate) fn front_plane(terrain: &Terrain) -> Result<FrontPlane<f64>, SetupErr
     }
     if !terrain.theta_front.iter().all(|x| x.is_finite()) {
         return Err(SetupError::TerrainNotFinite("theta_front"));
+    }
+    let world = Range::closed(-WORLD, WORLD, "m");
+    let turn = Range::closed(-TAU, TAU, "rad");
+    for (key, values, range) in [
+        ("p_front", &terrain.p_front, world),
+        ("theta_front", &terrain.theta_front, turn),
+    ] {
+        range
+            .check_each(values)
+            .map_err(|reason| SetupError::TerrainOutOfRange { key, reason })?;
     }
     let front = FrontPlane::new(terrain.p_front, terrain.theta_front);
     let tilt_deg = front.normal().z.clamp(-1.0, 1.0).acos().to_degrees();

@@ -67,18 +67,76 @@ impl FileError {
     }
 }
 
-/// A file's name (as errors show it) and its text.
+/// A file's name (as errors show it) and its text. Only a regular file is
+/// read (a FIFO or a device would block or never end); text that is not
+/// UTF-8 is refused at the line and column of its first bad byte.
 pub fn read_text(path: &Path) -> Result<(String, String), FileError> {
     let file = path.display().to_string();
-    match std::fs::read_to_string(path) {
-        Ok(text) => Ok((file, text)),
-        Err(e) => Err(FileError {
-            file,
-            key: None,
-            location: None,
-            reason: format!("cannot read: {e}"),
-        }),
+    let refuse = |location: Option<Location>, reason: String| FileError {
+        file: file.clone(),
+        key: None,
+        location,
+        reason,
+    };
+    match std::fs::metadata(path) {
+        Ok(m) if !m.is_file() => {
+            return Err(refuse(
+                None,
+                "cannot read: not a regular file (a folder, a pipe or a device)".into(),
+            ));
+        }
+        Ok(_) => {}
+        Err(e) => return Err(refuse(None, format!("cannot read: {e}"))),
     }
+    let bytes = std::fs::read(path).map_err(|e| refuse(None, format!("cannot read: {e}")))?;
+    match String::from_utf8(bytes) {
+        Ok(text) => Ok((file, text)),
+        Err(e) => {
+            let at = e.utf8_error().valid_up_to();
+            let valid = String::from_utf8_lossy(&e.as_bytes()[..at]).into_owned();
+            Err(refuse(
+                Some(Location::of_byte(&valid, at)),
+                format!(
+                    "not UTF-8 text: byte {} (counted from 1) is not valid UTF-8",
+                    at + 1
+                ),
+            ))
+        }
+    }
+}
+
+/// Deserialise a fixed-length array of numbers, refusing an array of any
+/// other length in either direction (serde's own `[f64; N]` takes the first
+/// `N` and, in TOML, drops the rest unread). Use as
+/// `#[serde(deserialize_with = "kinematics::file::exact")]`.
+pub fn exact<'de, D, const N: usize>(deserializer: D) -> Result<[f64; N], D::Error>
+where
+    D: serde::Deserializer<'de>,
+{
+    struct Exact<const N: usize>;
+    impl<'de, const N: usize> serde::de::Visitor<'de> for Exact<N> {
+        type Value = [f64; N];
+        fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+            write!(f, "an array of {N} numbers")
+        }
+        fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<[f64; N], A::Error> {
+            let mut out = [0.0; N];
+            for (i, slot) in out.iter_mut().enumerate() {
+                *slot = seq
+                    .next_element()?
+                    .ok_or_else(|| serde::de::Error::invalid_length(i, &self))?;
+            }
+            let mut len = N;
+            while seq.next_element::<serde::de::IgnoredAny>()?.is_some() {
+                len += 1;
+            }
+            if len != N {
+                return Err(serde::de::Error::invalid_length(len, &self));
+            }
+            Ok(out)
+        }
+    }
+    deserializer.deserialize_seq(Exact::<N>)
 }
 
 /// Deserialise TOML `text` (from `file`) into `T`, an error naming the key

@@ -6,6 +6,7 @@
 //! silently ignored.
 
 use crate::file::{FileError, from_toml, read_text};
+use crate::range::Range;
 use serde::Deserialize;
 use std::fmt;
 use std::path::Path;
@@ -75,25 +76,30 @@ impl Geometry {
         let raw: RawGeometry = from_toml(text, file)?;
         let err = |key: &str, reason: String| FileError::at_key(file, text, key, reason);
         check_name(&raw.name).map_err(|r| err("name", r))?;
-        if !(2..=64).contains(&raw.wheels) {
+        // three at least: the head adaptive motion lifts wheels 1..n_h - 1
+        // and keeps n_h..n down, with 2 <= n_h <= n - 1
+        if !(3..=64).contains(&raw.wheels) {
             return Err(err(
                 "wheels",
-                format!("must be an integer from 2 to 64, found {}", raw.wheels),
+                format!("must be an integer from 3 to 64, found {}", raw.wheels),
             ));
         }
         let n = raw.wheels as usize;
         let keys = ["link_length", "link_lengths"];
-        let (key, links) = per_link(raw.link_length, raw.link_lengths, 2 * n, keys, None);
+        let (key, links) = per_link(raw.link_length, raw.link_lengths, 2 * n, keys, None, LENGTH);
         let links = links.map_err(|r| err(key, r))?;
-        positive(raw.wheel_radius).map_err(|r| err("wheel_radius", r))?;
-        positive(raw.joint_limit).map_err(|r| err("joint_limit", r))?;
-        if raw.joint_limit >= std::f64::consts::PI {
-            return Err(err(
-                "joint_limit",
-                format!("must be below pi, found {}", raw.joint_limit),
-            ));
-        }
-        positive(raw.joint_speed_limit).map_err(|r| err("joint_speed_limit", r))?;
+        let radius = Range::above(0.0, 1.0, "m");
+        radius
+            .check(raw.wheel_radius)
+            .map_err(|r| err("wheel_radius", r))?;
+        let limit = Range::open(0.0, std::f64::consts::PI, "rad");
+        limit
+            .check(raw.joint_limit)
+            .map_err(|r| err("joint_limit", r))?;
+        let speed = Range::above(0.0, 100.0, "rad/s");
+        speed
+            .check(raw.joint_speed_limit)
+            .map_err(|r| err("joint_speed_limit", r))?;
         if !(2..=raw.wheels).contains(&raw.max_connection_wheels) {
             return Err(err(
                 "max_connection_wheels",
@@ -115,12 +121,21 @@ impl Geometry {
         }
         let scaled = links.iter().map(|l| l * LINK_MASS_PER_LENGTH).collect();
         let keys = ["link_mass", "link_masses"];
-        let (key, masses) = per_link(raw.link_mass, raw.link_masses, 2 * n, keys, Some(scaled));
+        let (key, masses) = per_link(
+            raw.link_mass,
+            raw.link_masses,
+            2 * n,
+            keys,
+            Some(scaled),
+            MASS,
+        );
         let link_masses = masses.map_err(|r| err(key, r))?;
         let wheel_mass = raw.wheel_mass.unwrap_or(DEFAULT_WHEEL_MASS);
-        positive(wheel_mass).map_err(|r| err("wheel_mass", r))?;
+        MASS.check(wheel_mass).map_err(|r| err("wheel_mass", r))?;
         let wheel_track = raw.wheel_track.unwrap_or(DEFAULT_WHEEL_TRACK);
-        positive(wheel_track).map_err(|r| err("wheel_track", r))?;
+        Range::above(0.0, 2.0, "m")
+            .check(wheel_track)
+            .map_err(|r| err("wheel_track", r))?;
         Ok(Geometry {
             name: raw.name,
             wheels: n,
@@ -177,7 +192,9 @@ fn per_link(
     links: usize,
     keys: [&'static str; 2],
     default: Option<Vec<f64>>,
+    range: Range,
 ) -> (&'static str, Result<Vec<f64>, String>) {
+    let positive = |v: f64| range.check(v).map(|_| ());
     let [key_one, key_each] = keys;
     match (one, each) {
         (Some(_), Some(_)) => (
@@ -226,13 +243,10 @@ impl Geometry {
     }
 }
 
-fn positive(v: f64) -> Result<(), String> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(format!("must be finite and positive, found {v}"))
-    }
-}
+/// A link's length \[m\].
+const LENGTH: Range = Range::above(0.0, 10.0, "m");
+/// A link's or a wheel's mass \[kg\].
+const MASS: Range = Range::above(0.0, 1000.0, "kg");
 
 impl fmt::Display for Geometry {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {

@@ -19,6 +19,7 @@ pub mod geometry;
 pub mod interface;
 pub mod model;
 pub mod quantities;
+pub mod range;
 pub mod runtime;
 pub mod statics;
 

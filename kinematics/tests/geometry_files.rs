@@ -86,7 +86,34 @@ fn too_few_wheels() {
     expect(
         &GOOD.replace("\nwheels = 3", "\nwheels = 1"),
         "wheels",
-        "from 2",
+        "from 3",
+    );
+}
+
+/// Issue 40.14: a two-wheel robot passed the `wheels` check and failed on
+/// `head_adaptive_wheels` ("from 2 to wheels - 1 = 1"); it is refused at
+/// `wheels`, the key that is wrong.
+#[test]
+fn a_two_wheel_robot_is_refused_at_wheels() {
+    expect(
+        &GOOD.replace("\nwheels = 3", "\nwheels = 2"),
+        "wheels",
+        "from 3 to 64, found 2",
+    );
+}
+
+/// Issue 41.5: absurd finite values are refused at their key with the range.
+#[test]
+fn absurd_finite_sizes_are_refused_with_their_range() {
+    expect(
+        &GOOD.replace("0.1, 0.12]", "0.1, 1e308]"),
+        "link_lengths",
+        "link 6: must be in (0, 10] m, found 1e308",
+    );
+    expect(
+        &GOOD.replace("wheel_radius = 0.03", "wheel_radius = 1e300"),
+        "wheel_radius",
+        "must be in (0, 1] m",
     );
 }
 
@@ -104,17 +131,17 @@ fn lengths_must_be_finite_and_positive() {
     expect(
         &GOOD.replace("0.1, 0.12]", "0.1, -0.12]"),
         "link_lengths",
-        "link 6: must be finite and positive",
+        "link 6: must be in (0, 10] m, found -0.12",
     );
     expect(
         &GOOD.replace("0.1, 0.12]", "0.1, nan]"),
         "link_lengths",
-        "finite and positive",
+        "found NaN",
     );
     expect(
         &GOOD.replace("0.1, 0.12]", "0.1, inf]"),
         "link_lengths",
-        "finite and positive",
+        "found infinity",
     );
     expect(
         &GOOD.replace(
@@ -122,12 +149,12 @@ fn lengths_must_be_finite_and_positive() {
             "[0.1, 0.1, 0.1, 0.1, 0.1, 0.0]",
         ),
         "link_lengths",
-        "positive",
+        "must be in (0, 10] m, found 0",
     );
     expect(
         &GOOD.replace("wheel_radius = 0.03", "wheel_radius = 0"),
         "wheel_radius",
-        "positive",
+        "must be in (0, 1] m, found 0",
     );
 }
 

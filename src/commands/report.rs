@@ -19,9 +19,12 @@ pub fn run(
     report_only: bool,
 ) -> Result<()> {
     let mut sc = Scenario::from_file(scenario, root)?;
-    if let Some(o) = out {
-        sc.output = o;
-    }
+    // beside the record unless told: the scenario's `output` holds the
+    // kinematic run's summary, judged on other bars
+    sc.output = out.unwrap_or_else(|| match record.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    });
     let rec = snakecross::sim::record::read(&sc, record)?;
     std::fs::create_dir_all(&sc.output)?;
     let mut log = LogWriter::create(&sc.output.join("log.csv"), sc.setup.geometry.joints())?;

@@ -62,9 +62,13 @@ pub fn run_scenario(sc: &Scenario, report_only: bool) -> Result<()> {
         sc,
         &ScenarioResult::of(&sc.name, "kinematic", &result.metrics, &verdict),
     )?;
-    // an interrupted run ends cleanly: its verdict is reported, not enforced
-    let interrupted = result.ended == "interrupted";
-    fail_on(&verdict, &sc.name, report_only || interrupted)
+    // an interrupted run ends with its outputs written and exit 130: its
+    // verdict judges only the cycles run, so it is neither a pass nor a
+    // failure of the bars
+    if result.ended == "interrupted" {
+        return Err(super::Interrupted.into());
+    }
+    fail_on(&verdict, &sc.name, report_only)
 }
 
 /// Write a run's headline figures beside its summary (`result.json`, what

@@ -1,35 +1,87 @@
 //! `sweep FAMILY`: one scenario over a family of terrains and starts, in
-//! parallel; writes the table and the picture, exits non-zero below the
-//! family's pass rate.
+//! parallel; writes each run's row as it finishes (`sweep.csv.partial`,
+//! from which an interrupted sweep resumes), then the table, the picture
+//! and the summary; exits non-zero below the family's pass rate.
 
 use anyhow::{Result, bail};
-use snakecross::sim::sweep::{Family, picture, run_family, summary, table};
+use snakecross::sim::sweep::{Family, Outcome, header, picture, row, run_cases, summary};
+use std::collections::BTreeMap;
+use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
-pub fn run(root: &Path, family: &Path, out: Option<PathBuf>, only: Option<usize>) -> Result<()> {
+/// The command line's choices.
+pub struct Options {
+    pub out: Option<PathBuf>,
+    pub only: Option<usize>,
+    pub jobs: Option<usize>,
+    pub restart: bool,
+}
+
+pub fn run(root: &Path, family: &Path, options: Options) -> Result<()> {
     let family = Family::from_file(family, root)?;
-    let output = out.unwrap_or_else(|| family.output.clone());
-    if let Some(k) = only {
-        // one run of the family, with the log, plots and summary of `run`
-        let Some(case) = k.checked_sub(1).and_then(|i| family.cases.get(i)) else {
-            bail!("the family has runs 1 to {}, not {k}", family.cases.len());
-        };
-        let mut sc = family.scenario(k - 1, case, root)?;
-        sc.output = output.join(&sc.name);
-        println!("run {k} of family {}: {case:?}", family.file);
-        return super::run::run_scenario(&sc, false);
+    let output = options.out.unwrap_or_else(|| family.output.clone());
+    if let Some(k) = options.only {
+        return only(root, &family, &output, k);
     }
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = options.jobs {
+        if n == 0 {
+            bail!("--jobs must be at least 1");
+        }
+        pool = pool.num_threads(n);
+    }
+    let pool = pool.build()?;
+    ctrlc::set_handler(|| {
+        snakecross::sim::run::STOP.store(true, std::sync::atomic::Ordering::Relaxed)
+    })
+    .map_err(|e| anyhow::anyhow!("installing the Ctrl-C handler: {e}"))?;
+    std::fs::create_dir_all(&output)?;
+    let sensed = family.sensed();
+    let partial = output.join("sweep.csv.partial");
+    let mut rows = if options.restart {
+        BTreeMap::new()
+    } else {
+        resumed_rows(&partial, &family, sensed)
+    };
     println!(
-        "family {}: {} runs of {} on {} threads",
+        "family {}: {} runs of {} on {} threads{}",
         family.file,
         family.cases.len(),
         family.scenario_file.display(),
-        rayon::current_num_threads()
+        pool.current_num_threads(),
+        if rows.is_empty() {
+            String::new()
+        } else {
+            format!(
+                "; {} runs kept from {} (--restart to run them again)",
+                rows.len(),
+                partial.display()
+            )
+        }
     );
     let started = std::time::Instant::now();
-    let outcomes = run_family(&family, root)?;
-    std::fs::create_dir_all(&output)?;
-    std::fs::write(output.join("sweep.csv"), table(&outcomes))?;
+    let fresh = run_streaming(&pool, root, &family, &partial, sensed, &rows)?;
+    for (i, o) in fresh {
+        rows.insert(i + 1, (row(i + 1, &o, sensed), o));
+    }
+    if rows.len() < family.cases.len() {
+        eprintln!(
+            "stopped after {} of {} runs; their rows are in {}: the same command goes on from there",
+            rows.len(),
+            family.cases.len(),
+            partial.display()
+        );
+        return Err(super::Interrupted.into());
+    }
+    let table: String = header(sensed)
+        + &rows
+            .values()
+            .map(|(r, _)| format!("{r}\n"))
+            .collect::<String>();
+    let outcomes: Vec<Outcome> = rows.into_values().map(|(_, o)| o).collect();
+    snakecross::sim::log::write_atomic(&output.join("sweep.csv"), table.as_bytes())?;
+    std::fs::remove_file(&partial).ok();
     picture(&output.join("sweep.svg"), &outcomes)
         .map_err(|e| anyhow::anyhow!("writing {}: {e}", output.join("sweep.svg").display()))?;
     let text = summary(&family, &outcomes);
@@ -50,4 +102,105 @@ pub fn run(root: &Path, family: &Path, out: Option<PathBuf>, only: Option<usize>
         );
     }
     Ok(())
+}
+
+type Rows = BTreeMap<usize, (String, Outcome)>;
+
+/// The rows an interrupted sweep of this family left in `partial`, by run
+/// number (none if the file is missing or its header is another table's).
+fn resumed_rows(partial: &Path, family: &Family, sensed: bool) -> Rows {
+    let Ok(text) = std::fs::read_to_string(partial) else {
+        return Rows::new();
+    };
+    let mut lines = text.lines();
+    if lines.next().map(|h| format!("{h}\n")) != Some(header(sensed)) {
+        return Rows::new();
+    }
+    lines
+        .filter_map(|line| {
+            let run: usize = line.split(',').next()?.parse().ok()?;
+            let case = *family.cases.get(run.checked_sub(1)?)?;
+            let (_, o) = Outcome::from_row(line, case, sensed)?;
+            // a row of another draw of the family is not this run's
+            (row(run, &o, sensed)
+                .split(',')
+                .take(7)
+                .eq(line.split(',').take(7)))
+            .then(|| (run, (line.to_string(), o)))
+        })
+        .collect()
+}
+
+/// Run the family's runs not in `kept` on `pool`, appending each row to
+/// `partial` as it finishes and showing the progress.
+fn run_streaming(
+    pool: &rayon::ThreadPool,
+    root: &Path,
+    family: &Family,
+    partial: &Path,
+    sensed: bool,
+    kept: &Rows,
+) -> Result<Vec<(usize, Outcome)>> {
+    let mut file = std::fs::File::create(partial)?;
+    file.write_all(header(sensed).as_bytes())?;
+    for (r, _) in kept.values() {
+        writeln!(file, "{r}")?;
+    }
+    let total = family.cases.len();
+    let bar = indicatif::ProgressBar::new(total as u64).with_style(
+        indicatif::ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} runs, {msg}, {elapsed} elapsed, about {eta} left",
+        )
+        .expect("a valid template"),
+    );
+    bar.set_position(kept.len() as u64);
+    let passed = kept.values().filter(|(_, o)| o.passed()).count();
+    let state = Mutex::new((file, passed, kept.len()));
+    bar.set_message(format!("{passed} passed"));
+    let written = |i: usize, o: &Outcome| {
+        let mut s = state.lock().expect("no writer panicked");
+        let line = row(i + 1, o, sensed);
+        // a row that cannot be written only loses the resume of that run
+        let _ = writeln!(s.0, "{line}").and_then(|()| s.0.flush());
+        s.1 += o.passed() as usize;
+        s.2 += 1;
+        bar.set_position(s.2 as u64);
+        bar.set_message(format!("{} passed", s.1));
+        if !bar.is_hidden() {
+            return;
+        }
+        // no terminal: a line every tenth of the family
+        if s.2 % (total / 10).max(1) == 0 {
+            eprintln!("  {} of {total} runs done, {} passed", s.2, s.1);
+        }
+    };
+    let kept_runs = |i: usize| kept.contains_key(&(i + 1));
+    let fresh = pool.install(|| run_cases(family, root, &kept_runs, &written))?;
+    bar.finish_and_clear();
+    Ok(fresh)
+}
+
+/// `--only K`: run `k` of the family as `run` runs a scenario, its
+/// scenario file written beside its outputs.
+fn only(root: &Path, family: &Family, output: &Path, k: usize) -> Result<()> {
+    let Some(case) = k.checked_sub(1).and_then(|i| family.cases.get(i)) else {
+        bail!("the family has runs 1 to {}, not {k}", family.cases.len());
+    };
+    let mut sc = family.scenario(k - 1, case, root)?;
+    sc.output = output.join(&sc.name);
+    let (_, text) = family.scenario_text(k - 1, case)?;
+    std::fs::create_dir_all(output)?;
+    let file = output.join(format!("{}.toml", sc.name));
+    let header = format!(
+        "# Run {k} of {}: {}\n# Written by `snakecross sweep {} --only {k}`; run it with\n# `snakecross run {}` or `python3 physics/mujoco_plant.py {}`.\n\n",
+        family.file,
+        case.describe(),
+        family.file,
+        file.display(),
+        file.display()
+    );
+    std::fs::write(&file, header + &text)?;
+    println!("run {k} of family {}: {}", family.file, case.describe());
+    println!("its scenario file: {}", file.display());
+    super::run::run_scenario(&sc, false)
 }

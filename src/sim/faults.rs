@@ -2,6 +2,7 @@
 //! measurement noise, a one-cycle measurement delay, a wrong terrain estimate,
 //! a wheel that slips for a while, and servos that do not move exactly as commanded.
 
+use kinematics::range::{Count, Range};
 use serde::Deserialize;
 
 /// The `[faults]` table; every field optional, absent means no fault.
@@ -25,9 +26,9 @@ pub struct Faults {
     #[serde(default)]
     pub delay_cycles: usize,
     /// The controller's terrain estimate is off by this much (the plant keeps the truth).
-    #[serde(default)]
+    #[serde(default, deserialize_with = "kinematics::file::exact")]
     pub p_front_error: [f64; 3],
-    #[serde(default)]
+    #[serde(default, deserialize_with = "kinematics::file::exact")]
     pub theta_front_error: [f64; 3],
     /// A wheel slips sideways: from `slip_start` for `slip_duration` seconds,
     /// wheel `slip_wheel` (1-based; 0 = none) moves along its axle at `slip_speed`.
@@ -49,35 +50,63 @@ impl Faults {
         *self == Faults::default()
     }
 
-    /// Refuse faults that cannot be injected: the key at fault and why.
-    pub fn check(&self) -> Result<(), (&'static str, String)> {
-        for (key, v) in [
-            ("faults.head_position_noise", self.head_position_noise),
-            ("faults.head_angle_noise", self.head_angle_noise),
-            ("faults.joint_noise", self.joint_noise),
-            ("faults.slip_duration", self.slip_duration),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err((key, format!("must be finite and not negative, found {v}")));
-            }
-        }
-        for (key, v) in [
-            ("faults.p_front_error", &self.p_front_error[..]),
-            ("faults.theta_front_error", &self.theta_front_error[..]),
-            ("faults.slip_start", &[self.slip_start][..]),
-            ("faults.slip_speed", &[self.slip_speed][..]),
-        ] {
-            if !v.iter().all(|x| x.is_finite()) {
-                return Err((key, format!("must be finite, found {v:?}")));
-            }
-        }
-        if !(self.servo_error.is_finite() && self.servo_error.abs() < 1.0) {
-            return Err((
+    /// Refuse faults that cannot be injected into a robot of `wheels`
+    /// wheels: the key at fault and why. A noise or an error larger than
+    /// the robot itself is no fault a controller can be judged under.
+    pub fn check(&self, wheels: usize) -> Result<(), (&'static str, String)> {
+        let noise = Range::closed(0.0, 1.0, "m");
+        let angle = Range::closed(0.0, 1.0, "rad");
+        let time = Range::closed(0.0, 1e5, "s");
+        for (key, values, range) in [
+            (
+                "faults.head_position_noise",
+                &[self.head_position_noise][..],
+                noise,
+            ),
+            (
+                "faults.head_angle_noise",
+                &[self.head_angle_noise][..],
+                angle,
+            ),
+            ("faults.joint_noise", &[self.joint_noise][..], angle),
+            ("faults.slip_start", &[self.slip_start][..], time),
+            ("faults.slip_duration", &[self.slip_duration][..], time),
+            (
+                "faults.slip_speed",
+                &[self.slip_speed][..],
+                Range::closed(-1.0, 1.0, "m/s"),
+            ),
+            (
+                "faults.p_front_error",
+                &self.p_front_error[..],
+                Range::closed(-1.0, 1.0, "m"),
+            ),
+            (
+                "faults.theta_front_error",
+                &self.theta_front_error[..],
+                Range::closed(-0.5, 0.5, "rad"),
+            ),
+            (
                 "faults.servo_error",
-                format!(
-                    "must be finite and within (-1, 1), found {}",
-                    self.servo_error
-                ),
+                &[self.servo_error][..],
+                Range::open(-1.0, 1.0, ""),
+            ),
+        ] {
+            range.check_each(values).map_err(|r| (key, r))?;
+        }
+        Count::new(0, 100)
+            .check(self.delay_cycles)
+            .map_err(|r| ("faults.delay_cycles", r))?;
+        Count::new(0, wheels).check(self.slip_wheel).map_err(|r| {
+            (
+                "faults.slip_wheel",
+                format!("{r} (a wheel of the robot's {wheels}, counted from 1; 0 for none)"),
+            )
+        })?;
+        if self.slip_wheel == 0 && (self.slip_speed != 0.0 || self.slip_duration != 0.0) {
+            return Err((
+                "faults.slip_wheel",
+                "a slip's speed or duration is given but no wheel slips (slip_wheel = 0)".into(),
             ));
         }
         Ok(())

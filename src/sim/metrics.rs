@@ -27,13 +27,88 @@ pub struct Interval {
     pub settled: bool,
 }
 
+/// The stretch of cycles a run ended in: its phase and front-end wheel,
+/// since when, and what bound the controller there (what a run that did
+/// not cross was doing when it stopped).
+#[derive(Clone, Debug, PartialEq)]
+pub struct LastStretch {
+    pub phase: Phase,
+    pub i_fe: usize,
+    /// Time of the stretch's first cycle \[s\].
+    pub since: f64,
+    pub cycles: usize,
+    pub angle_limited: usize,
+    pub speed_limited: usize,
+    pub degraded: usize,
+}
+
+impl LastStretch {
+    fn start(row: &Row) -> LastStretch {
+        LastStretch {
+            phase: row.status.phase,
+            i_fe: row.status.i_fe,
+            since: row.t,
+            cycles: 0,
+            angle_limited: 0,
+            speed_limited: 0,
+            degraded: 0,
+        }
+    }
+
+    fn add(&mut self, row: &Row) {
+        let s = &row.status;
+        self.cycles += 1;
+        self.angle_limited += s.angle_limited as usize;
+        self.speed_limited += s.speed_limited as usize;
+        self.degraded += s.degraded as usize;
+    }
+
+    /// In words: where the run stayed and what bound it.
+    pub fn text(&self, dt_end: f64) -> String {
+        let mut bound = Vec::new();
+        for (n, what) in [
+            (self.angle_limited, "at a joint angle limit"),
+            (self.speed_limited, "at the joint speed limit"),
+            (self.degraded, "degraded (damping or a singular A-tilde)"),
+        ] {
+            if n > 0 {
+                bound.push(format!("{what} in {n}"));
+            }
+        }
+        let bound = if bound.is_empty() {
+            "no limit bound".to_string()
+        } else {
+            format!("{} of them", bound.join(", "))
+        };
+        let wheel = if self.phase == Phase::Straddle {
+            format!(" with front-end wheel {}", self.i_fe)
+        } else {
+            String::new()
+        };
+        format!(
+            "it ended in the {}{wheel}, where it had been since t = {:.1} s ({} cycles, {:.1} s; {bound})",
+            self.phase.name(),
+            self.since,
+            self.cycles,
+            dt_end - self.since
+        )
+    }
+}
+
 #[derive(Clone, Debug, Default)]
 pub struct Metrics {
     pub cycles: usize,
+    /// The stretch of one phase and front-end wheel the run ended in.
+    pub last_stretch: Option<LastStretch>,
+    /// Time of the last logged cycle \[s\].
+    pub t_end: f64,
     /// When the controller entered the final phase on the front plane.
     pub reached_front_at: Option<f64>,
     /// At the last cycle, every wheel is over the front plane and within 2 mm of resting on it.
     pub all_on_front_at_end: bool,
+    /// Cycles of head tracking after the head adaptive motion (straddle and
+    /// front-plane phases); 0: the tracking figures below judge nothing.
+    pub tracking_cycles: usize,
     /// Head tracking after the head adaptive motion (straddle and front-plane phases).
     pub tracking_rms: f64,
     pub tracking_max: f64,
@@ -135,6 +210,14 @@ pub fn measure(g: &Geometry, front: &FrontPlane<f64>, rows: &[Row], settle_time:
         m.limits(row);
         m.statics(g, front, &body, row);
         let s = &row.status;
+        let stretch = m
+            .last_stretch
+            .get_or_insert_with(|| LastStretch::start(row));
+        if (stretch.phase, stretch.i_fe) != (s.phase, s.i_fe) {
+            *stretch = LastStretch::start(row);
+        }
+        stretch.add(row);
+        m.t_end = row.t;
         if s.phase == Phase::OnFront && m.reached_front_at.is_none() {
             m.reached_front_at = Some(row.t);
         }
@@ -162,6 +245,7 @@ pub fn measure(g: &Geometry, front: &FrontPlane<f64>, rows: &[Row], settle_time:
         }
     }
     (m.tracking_rms, m.tracking_max, m.heading_rms, m.heading_max) = tracking.figures();
+    m.tracking_cycles = tracking.count;
     if let Some(last) = rows.last() {
         let body = body_of(g, last);
         m.all_on_front_at_end = (1..=g.wheels).all(|k| {
@@ -380,10 +464,20 @@ impl Metrics {
 
     /// The statics lines of the summary.
     fn statics_summary(&self) -> String {
+        let margin = if self.min_support_margin.is_finite() {
+            format!("{:.1} mm", self.min_support_margin * 1e3)
+        } else if self.min_support_margin == f64::NEG_INFINITY {
+            "none: fewer than two wheel pairs carried load".into()
+        } else {
+            "n/a (no cycle's support was computed)".into()
+        };
+        let when = if self.min_support_margin_t.is_finite() {
+            format!(" at t = {:.1} s", self.min_support_margin_t)
+        } else {
+            String::new()
+        };
         let mut s = format!(
-            "smallest support margin: {:.1} mm at t = {:.1} s{}\n",
-            self.min_support_margin * 1e3,
-            self.min_support_margin_t,
+            "smallest support margin: {margin}{when}{}\n",
             if self.tipping_cycles > 0 {
                 format!(
                     "; the centre of mass left the support of the loaded wheels in {} cycles (the robot tips)",
@@ -421,14 +515,19 @@ impl Metrics {
     /// A short human-readable summary.
     pub fn summary(&self, g: &Geometry) -> String {
         let mut s = String::new();
-        let (d, a) = self.worst_settled_contact();
         match self.reached_front_at {
             Some(t) => {
                 s += &format!(
                     "reached the front plane: yes, controller on the front plane at t = {t:.1} s\n"
                 )
             }
-            None => s += "reached the front plane: NO\n",
+            None => {
+                s += "reached the front plane: NO";
+                match &self.last_stretch {
+                    Some(stretch) => s += &format!("; {}\n", stretch.text(self.t_end)),
+                    None => s += "; no cycle was logged\n",
+                }
+            }
         }
         s += &format!(
             "whole robot resting on the front plane at the end: {}\n",
@@ -438,38 +537,30 @@ impl Metrics {
                 "NO"
             }
         );
-        s += &format!(
-            "head tracking after the head adaptive motion: RMS {:.2} mm, max {:.2} mm; heading RMS {:.3} deg, max {:.3} deg\n",
-            self.tracking_rms * 1e3,
-            self.tracking_max * 1e3,
-            self.heading_rms.to_degrees(),
-            self.heading_max.to_degrees()
-        );
-        let settled = self.intervals.iter().filter(|i| i.settled).count();
-        s += &format!(
-            "largest contact error after a switch had settled ({settled} of {} intervals): {:.2} mm, {:.3} deg\n",
-            self.intervals.len(),
-            d * 1e3,
-            a.to_degrees()
-        );
-        // the intervals too short to settle (the next switch came first) are reported too, flagged
-        let (ud, ua) = self.worst_contact(|i| !i.settled);
-        if settled < self.intervals.len() {
+        if self.tracking_cycles > 0 {
             s += &format!(
-                "  at the end of the {} intervals too short to settle (the next switch came first): up to {:.2} mm, {:.3} deg\n",
-                self.intervals.len() - settled,
-                ud * 1e3,
-                ua.to_degrees()
+                "head tracking after the head adaptive motion: RMS {:.2} mm, max {:.2} mm; heading RMS {:.3} deg, max {:.3} deg\n",
+                self.tracking_rms * 1e3,
+                self.tracking_max * 1e3,
+                self.heading_rms.to_degrees(),
+                self.heading_max.to_degrees()
             );
+        } else {
+            s += "head tracking after the head adaptive motion: n/a (the run never left it)\n";
         }
-        s += &format!(
-            "smallest clearance: {:.2} mm at t = {:.1} s (link {}, against {}); {} cycles below -1 mm\n",
-            self.min_clearance * 1e3,
-            self.min_clearance_t,
-            self.min_clearance_link,
-            self.min_clearance_plane,
-            self.penetrating_cycles
-        );
+        s += &self.contact_summary();
+        if self.min_clearance.is_finite() {
+            s += &format!(
+                "smallest clearance: {:.2} mm at t = {:.1} s (link {}, against {}); {} cycles below -1 mm\n",
+                self.min_clearance * 1e3,
+                self.min_clearance_t,
+                self.min_clearance_link,
+                self.min_clearance_plane,
+                self.penetrating_cycles
+            );
+        } else {
+            s += "smallest clearance: n/a (no cycle with a finite pose was logged)\n";
+        }
         let off: Vec<String> = self
             .unsupported
             .iter()
@@ -486,6 +577,42 @@ impl Metrics {
             );
         }
         s += &self.statics_summary();
+        s += &self.limits_summary(g);
+
+        s
+    }
+
+    /// The summary's lines on the contact error at the end of each interval.
+    fn contact_summary(&self) -> String {
+        let mut s = String::new();
+        let (d, a) = self.worst_settled_contact();
+        let settled = self.intervals.iter().filter(|i| i.settled).count();
+        if self.intervals.is_empty() {
+            s += "largest contact error after a switch had settled: n/a (no interval between switches was completed)\n";
+        } else {
+            s += &format!(
+                "largest contact error after a switch had settled ({settled} of {} intervals): {:.2} mm, {:.3} deg\n",
+                self.intervals.len(),
+                d * 1e3,
+                a.to_degrees()
+            );
+        }
+        // the intervals too short to settle (the next switch came first) are reported too, flagged
+        let (ud, ua) = self.worst_contact(|i| !i.settled);
+        if settled < self.intervals.len() {
+            s += &format!(
+                "  at the end of the {} intervals too short to settle (the next switch came first): up to {:.2} mm, {:.3} deg\n",
+                self.intervals.len() - settled,
+                ud * 1e3,
+                ua.to_degrees()
+            );
+        }
+        s
+    }
+
+    /// The summary's lines on the joints' limits and the straddle's solve.
+    fn limits_summary(&self, g: &Geometry) -> String {
+        let mut s = String::new();
         s += &format!(
             "largest joint angle {:.3} rad (limit {:.3}); largest joint rate {:.3} rad/s (limit {:.3})\n",
             self.max_joint_angle, g.joint_limit, self.max_joint_rate, g.joint_speed_limit
@@ -497,12 +624,27 @@ impl Metrics {
             self.joint_stop_cycles,
             self.degraded_cycles
         );
-        s += &format!(
-            "straddling: smallest singular value of H3-tilde {:.4}, largest cond(A-tilde) {:.3e}; largest skid {:.2e} m/s\n",
-            self.min_sigma, self.max_cond_a, self.max_skid
-        );
-        s += "  (cond(A-tilde) measures how well the wheels on the planes fix the head's motion in (26), (32): \
+        if self.min_sigma.is_finite() {
+            s += &format!(
+                "straddling: smallest singular value of H3-tilde {:.4}, largest cond(A-tilde) {}; largest skid {:.2e} m/s\n",
+                self.min_sigma,
+                if self.max_cond_a.is_finite() {
+                    format!("{:.3e}", self.max_cond_a)
+                } else {
+                    "not finite (A-tilde singular)".into()
+                },
+                self.max_skid
+            );
+        } else {
+            s += &format!(
+                "straddling: n/a (the run never straddled); largest skid {:.2e} m/s\n",
+                self.max_skid
+            );
+        }
+        if self.min_sigma.is_finite() {
+            s += "  (cond(A-tilde) measures how well the wheels on the planes fix the head's motion in (26), (32): \
               near 1 well, large when the body is nearly straight; above 1e8 the status flags it degraded)\n";
+        }
         s
     }
 }

@@ -549,3 +549,24 @@ pub fn estimate(path: &Path, rows: &[super::sensing::EstimateRow]) -> Res {
         &ESTIMATE,
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Issue 41.2: a run whose controller refused its first cycle logs no
+    /// row; its plots are still drawn (the motion picture centred on the
+    /// edge), not a panic in plotters.
+    #[test]
+    fn a_log_without_rows_still_draws_every_plot() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let g = Geometry::from_file(root.join("robots/paper.toml")).unwrap();
+        let front = FrontPlane::new([0.595, 0.146, 0.097], [0.1, 0.0, 0.0]);
+        let dir =
+            std::env::temp_dir().join(format!("snakecross-plot-empty-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        all(&dir, &g, &front, &[]).unwrap();
+        assert!(dir.join("motion.svg").is_file());
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}

@@ -90,6 +90,32 @@ impl RangeSensor {
     }
 }
 
+/// The noiseless scan of `sc`'s sensor from the robot's initial pose on the
+/// true terrain, as JSON: the head's position and frame (`R_1`, row-major)
+/// and one list of ranges per fan, `range_max` for no return. What
+/// `describe --scan` prints, for another plant to compare its sensor with.
+pub fn initial_scan(sc: &super::scenario::Scenario) -> anyhow::Result<serde_json::Value> {
+    let Some(config) = sc.setup.sensor.clone() else {
+        anyhow::bail!(
+            "{}: the scenario has no [sensor] to scan with",
+            sc.setup.file
+        );
+    };
+    let plant = super::plant::Plant::from_scenario(sc);
+    let exact = SensorConfig {
+        range_noise: 0.0,
+        dropout: 0.0,
+        ..config
+    };
+    let scan = RangeSensor::new(exact).read(&plant.front, &plant.head, &plant.r1);
+    let frame: Vec<f64> = (0..9).map(|k| plant.r1[(k / 3, k % 3)]).collect();
+    Ok(serde_json::json!({
+        "head_position": [plant.head.x, plant.head.y, plant.head.z],
+        "head_frame": frame,
+        "scan": scan,
+    }))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

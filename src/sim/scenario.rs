@@ -13,8 +13,10 @@ use crate::setup::{Kind, Setup, hint};
 use controller::{Params, Terrain};
 use kinematics::file::{FileError, from_toml, read_text};
 use kinematics::frames::FrontPlane;
+use kinematics::range::{Range, Shown, WORLD};
 use nalgebra::Vector3;
 use serde::Deserialize;
+use std::f64::consts::TAU;
 use std::path::{Path, PathBuf};
 
 #[derive(Deserialize)]
@@ -40,6 +42,7 @@ struct ScenarioFile {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct InitialFile {
+    #[serde(deserialize_with = "kinematics::file::exact")]
     head: [f64; 2],
     heading: f64,
     #[serde(default)]
@@ -148,13 +151,11 @@ impl Scenario {
         let raw: ScenarioFile =
             from_toml(text, file).map_err(|e| e.with_hint(hint(text, Kind::Scenario)))?;
         let at = |key: &str, reason: String| FileError::at_key(file, text, key, reason);
-        if !(raw.duration.is_finite() && raw.duration > 0.0) {
-            return Err(at(
-                "duration",
-                format!("must be finite and positive, found {}", raw.duration),
-            ));
-        }
+        DURATION
+            .check(raw.duration)
+            .map_err(|r| at("duration", r))?;
         let mut setup = Setup::new(file, text, root, raw.robot, raw.terrain, raw.controller)?;
+        check_cycles(raw.duration, setup.params.dt).map_err(|(k, r)| at(k, r))?;
         if let Some(sensor) = raw.sensor {
             let i = &raw.initial;
             setup.add_sensor(text, sensor, [i.head[0], i.head[1], i.heading])?;
@@ -168,7 +169,9 @@ impl Scenario {
             .check_on_terrain(&setup)
             .map_err(|(k, r)| at(k, r))?;
         raw.simulation.check().map_err(|(k, r)| at(k, r))?;
-        raw.faults.check().map_err(|(k, r)| at(k, r))?;
+        raw.faults
+            .check(setup.geometry.wheels)
+            .map_err(|(k, r)| at(k, r))?;
         raw.bars.check("bars").map_err(|(k, r)| at(&k, r))?;
         raw.physics_bars
             .check("physics_bars")
@@ -195,12 +198,42 @@ impl Scenario {
 /// A value at fault: its key and why.
 type Refusal = (&'static str, String);
 
-fn finite(key: &'static str, v: &[f64]) -> Result<(), Refusal> {
-    if v.iter().all(|x| x.is_finite()) {
-        Ok(())
-    } else {
-        Err((key, format!("must be finite, found {v:?}")))
+/// The simulated time a scenario may ask for \[s\].
+const DURATION: Range = Range::above(0.0, 1e5, "s");
+
+/// The most control cycles a run may take: the log's size is bounded by it
+/// (a row of the paper's robot is about 1.5 kB, so at most about 150 MB).
+pub const MAX_CYCLES: f64 = 1e5;
+
+/// Refuse a control cycle `dt` that does not fit a run of `duration`: more
+/// than a tenth of it (too few cycles to judge anything by), or so short that
+/// the run takes more than [`MAX_CYCLES`].
+fn check_cycles(duration: f64, dt: f64) -> Result<(), Refusal> {
+    if dt > duration / 10.0 {
+        return Err((
+            "controller.dt",
+            format!(
+                "must be at most a tenth of the run (duration {} s / 10 = {} s), found {} s",
+                Shown(duration),
+                Shown(duration / 10.0),
+                Shown(dt)
+            ),
+        ));
     }
+    let cycles = duration / dt;
+    if cycles > MAX_CYCLES {
+        return Err((
+            "duration",
+            format!(
+                "a run of {} s at dt = {} s takes {} cycles; at most {} (the log's size bound): shorten the run or lengthen the cycle",
+                Shown(duration),
+                Shown(dt),
+                cycles.ceil(),
+                MAX_CYCLES
+            ),
+        ));
+    }
+    Ok(())
 }
 
 impl InitialFile {
@@ -208,8 +241,12 @@ impl InitialFile {
     /// edge of the terrain the controller is told), or straight.
     fn resolve(self, setup: &Setup, told: Option<Terrain>) -> Result<Initial, Refusal> {
         let g = &setup.geometry;
-        finite("initial.head", &self.head)?;
-        finite("initial.heading", &[self.heading])?;
+        Range::closed(-WORLD, WORLD, "m")
+            .check_each(&self.head)
+            .map_err(|r| ("initial.head", r))?;
+        Range::closed(-TAU, TAU, "rad")
+            .check(self.heading)
+            .map_err(|r| ("initial.heading", r))?;
         let psi = match (self.psi.is_empty(), self.shape) {
             (false, Some(_)) => {
                 return Err(("initial.shape", "give `psi` or `shape`, not both".into()));
@@ -307,13 +344,19 @@ impl Simulation {
                 format!("must be from 1 to 1000, found {}", self.substeps),
             ));
         }
-        for (key, v) in [
-            ("simulation.contact_tolerance", self.contact_tolerance),
-            ("simulation.wheel_half_track", self.wheel_half_track),
+        for (key, v, range) in [
+            (
+                "simulation.contact_tolerance",
+                self.contact_tolerance,
+                Range::above(0.0, 0.1, "m"),
+            ),
+            (
+                "simulation.wheel_half_track",
+                self.wheel_half_track,
+                Range::above(0.0, 1.0, "m"),
+            ),
         ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err((key, format!("must be finite and positive, found {v}")));
-            }
+            range.check(v).map_err(|r| (key, r))?;
         }
         Ok(())
     }

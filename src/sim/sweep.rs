@@ -14,6 +14,7 @@ use super::sensing::{EstimateError, EstimateRow};
 use super::verdict::{BAR_ORDER, judge};
 use kinematics::file::{FileError, from_toml, read_text};
 use kinematics::frames::FrontPlane;
+use kinematics::range::{Count, Range, WORLD};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -38,17 +39,24 @@ struct FamilyFile {
 #[serde(deny_unknown_fields)]
 pub struct Ranges {
     /// Height of a step up and depth of a step down \[m\].
+    #[serde(deserialize_with = "kinematics::file::exact")]
     pub up: [f64; 2],
+    #[serde(deserialize_with = "kinematics::file::exact")]
     pub down: [f64; 2],
     /// The share of steps down, in `[0, 1]`.
     pub down_share: f64,
     /// Roll and pitch of the front plane, yaw of its edge \[rad\].
+    #[serde(deserialize_with = "kinematics::file::exact")]
     pub roll: [f64; 2],
+    #[serde(deserialize_with = "kinematics::file::exact")]
     pub pitch: [f64; 2],
+    #[serde(deserialize_with = "kinematics::file::exact")]
     pub edge_yaw: [f64; 2],
     /// The head's distance before the edge \[m\] and its heading off the
     /// edge's normal \[rad\] at rest.
+    #[serde(deserialize_with = "kinematics::file::exact")]
     pub distance: [f64; 2],
+    #[serde(deserialize_with = "kinematics::file::exact")]
     pub heading: [f64; 2],
 }
 
@@ -63,6 +71,26 @@ pub struct Case {
     pub edge_yaw: f64,
     pub distance: f64,
     pub heading: f64,
+}
+
+impl Case {
+    /// The case with its units, as a person reads it.
+    pub fn describe(&self) -> String {
+        format!(
+            "height {:+.4} m ({}), roll {:+.4} rad, pitch {:+.4} rad, edge yaw {:+.4} rad, head {:.4} m before the edge, heading {:+.4} rad off its normal",
+            self.height,
+            if self.height < 0.0 {
+                "a step down"
+            } else {
+                "a step up"
+            },
+            self.roll,
+            self.pitch,
+            self.edge_yaw,
+            self.distance,
+            self.heading
+        )
+    }
 }
 
 /// A validated family: the scenario and every case to run.
@@ -90,44 +118,66 @@ fn draw(r: &Ranges, noise: &mut Noise) -> Case {
 }
 
 impl Ranges {
+    /// Each draw range `[low, high]` with `low <= high`, both within what a
+    /// terrain of the project can be (a step of at most a metre, a plane
+    /// tilted at most 45 degrees).
     fn check(&self) -> Result<(), (&'static str, String)> {
-        for (key, [a, b]) in [
-            ("draw.up", self.up),
-            ("draw.down", self.down),
-            ("draw.roll", self.roll),
-            ("draw.pitch", self.pitch),
-            ("draw.edge_yaw", self.edge_yaw),
-            ("draw.distance", self.distance),
-            ("draw.heading", self.heading),
+        let tilt = std::f64::consts::FRAC_PI_4;
+        let turn = std::f64::consts::PI;
+        for (key, [a, b], range) in [
+            ("draw.up", self.up, Range::closed(0.0, 1.0, "m")),
+            ("draw.down", self.down, Range::closed(0.0, 1.0, "m")),
+            ("draw.roll", self.roll, Range::closed(-tilt, tilt, "rad")),
+            ("draw.pitch", self.pitch, Range::closed(-tilt, tilt, "rad")),
+            (
+                "draw.edge_yaw",
+                self.edge_yaw,
+                Range::closed(-turn, turn, "rad"),
+            ),
+            (
+                "draw.distance",
+                self.distance,
+                Range::closed(0.0, WORLD, "m"),
+            ),
+            (
+                "draw.heading",
+                self.heading,
+                Range::closed(-turn, turn, "rad"),
+            ),
         ] {
-            if !(a.is_finite() && b.is_finite() && a <= b) {
+            range.check_each(&[a, b]).map_err(|r| (key, r))?;
+            if a > b {
                 return Err((
                     key,
-                    format!("must be [low, high], finite, found [{a}, {b}]"),
+                    format!("must be [low, high] with low <= high, found [{a}, {b}]"),
                 ));
             }
         }
-        if !(0.0..=1.0).contains(&self.down_share) {
-            return Err((
-                "draw.down_share",
-                format!("must be in [0, 1], found {}", self.down_share),
-            ));
-        }
+        Range::closed(0.0, 1.0, "")
+            .check(self.down_share)
+            .map_err(|r| ("draw.down_share", r))?;
         Ok(())
     }
 }
+
+/// The most runs a family may have: each run's record is kept in memory
+/// until the table is written.
+pub const MAX_RUNS: usize = 100_000;
 
 impl Family {
     pub fn from_file(path: &Path, root: &Path) -> Result<Family, FileError> {
         let (file, text) = read_text(path)?;
         let raw: FamilyFile = from_toml(&text, &file)?;
         let at = |key: &str, reason: String| FileError::at_key(&file, &text, key, reason);
-        if !(0.0..=1.0).contains(&raw.pass_rate) {
-            return Err(at(
-                "pass_rate",
-                format!("must be in [0, 1], found {}", raw.pass_rate),
-            ));
-        }
+        Range::closed(0.0, 1.0, "")
+            .check(raw.pass_rate)
+            .map_err(|r| at("pass_rate", r))?;
+        Count::new(0, MAX_RUNS)
+            .check(raw.runs)
+            .map_err(|r| at("runs", r))?;
+        Count::new(0, MAX_RUNS)
+            .check(raw.terrain.len())
+            .map_err(|r| at("terrain", format!("[[terrain]] tables: {r}")))?;
         let mut cases = raw.terrain.clone();
         match (&raw.draw, raw.runs) {
             (Some(r), n) if n > 0 => {
@@ -152,16 +202,41 @@ impl Family {
         let scenario_file = root.join(&raw.scenario);
         let (_, scenario_text) = read_text(&scenario_file)?;
         let family = Family {
-            file,
+            file: file.clone(),
             scenario_file,
             scenario_text,
             output: PathBuf::from(raw.output),
             pass_rate: raw.pass_rate,
             cases,
         };
-        // every case must make a valid scenario before anything runs
+        // every case must make a valid scenario before anything runs; a
+        // refusal names the family's key that made the case
+        let listed = raw.terrain.len();
         for (i, c) in family.cases.iter().enumerate() {
-            family.scenario(i, c, root)?;
+            family.scenario(i, c, root).map_err(|e| {
+                let key = if i < listed {
+                    format!("terrain[{}]", i + 1)
+                } else {
+                    "draw".to_string()
+                };
+                let what = if i < listed {
+                    "this terrain"
+                } else {
+                    "a drawn terrain"
+                };
+                at(
+                    &key,
+                    format!(
+                        "run {} ({what}: {}) makes a scenario {} refuses: {}",
+                        i + 1,
+                        c.describe(),
+                        family.scenario_file.display(),
+                        e.key
+                            .as_deref()
+                            .map_or(e.reason.clone(), |k| format!("`{k}` {}", e.reason))
+                    ),
+                )
+            })?;
         }
         Ok(family)
     }
@@ -169,6 +244,23 @@ impl Family {
     /// The family's scenario with the terrain and start of `case`: the head
     /// at the origin, the edge `distance` ahead along its normal.
     pub fn scenario(&self, index: usize, case: &Case, root: &Path) -> Result<Scenario, FileError> {
+        let (label, text) = self.scenario_text(index, case)?;
+        let mut sc = Scenario::from_toml(&text, &label, root)?;
+        sc.name = format!("run{:03}", index + 1);
+        Ok(sc)
+    }
+
+    /// Whether the family's scenario has a range sensor (its table then has
+    /// the estimate's columns).
+    pub fn sensed(&self) -> bool {
+        self.scenario_text
+            .lines()
+            .any(|l| l.trim_start().starts_with("[sensor]"))
+    }
+
+    /// The scenario file of run `index + 1` (`case`), as TOML, and the label
+    /// its errors carry: what `sweep --only` writes for `run` or another plant.
+    pub fn scenario_text(&self, index: usize, case: &Case) -> Result<(String, String), FileError> {
         let theta = [case.roll, case.pitch, case.edge_yaw];
         let normal = FrontPlane::new([0.0; 3], theta).toward_front();
         let p_front = [
@@ -192,9 +284,7 @@ impl Family {
         initial.insert("heading".into(), toml::Value::Float(heading));
         table.insert("initial".into(), initial.into());
         let text = toml::to_string(&table).expect("a TOML table serialises");
-        let mut sc = Scenario::from_toml(&text, &label, root)?;
-        sc.name = format!("run{:03}", index + 1);
-        Ok(sc)
+        Ok((label, text))
     }
 }
 
@@ -223,38 +313,70 @@ impl Outcome {
 
 /// Run every case, in parallel on every core; outcomes in the family's order.
 pub fn run_family(family: &Family, root: &Path) -> anyhow::Result<Vec<Outcome>> {
+    let mut out = vec![None; family.cases.len()];
+    for (i, o) in run_cases(family, root, &|_| false, &|_, _| {})? {
+        out[i] = Some(o);
+    }
+    out.into_iter()
+        .enumerate()
+        .map(|(i, o)| o.ok_or_else(|| anyhow::anyhow!("run {} was stopped", i + 1)))
+        .collect()
+}
+
+/// Run the cases `skip` does not name (by index), in parallel on the
+/// present rayon pool, calling `done` with each outcome as it finishes (in
+/// the order they finish). A case not started when
+/// [`super::run::STOP`] is set (Ctrl-C) is left out. Returns the outcomes
+/// run, with their indices.
+pub fn run_cases(
+    family: &Family,
+    root: &Path,
+    skip: &(dyn Fn(usize) -> bool + Sync),
+    done: &(dyn Fn(usize, &Outcome) + Sync),
+) -> anyhow::Result<Vec<(usize, Outcome)>> {
     use rayon::prelude::*;
-    family
+    use std::sync::atomic::Ordering;
+    let results: anyhow::Result<Vec<Option<(usize, Outcome)>>> = family
         .cases
         .par_iter()
         .enumerate()
         .map(|(i, case)| {
-            let sc = family.scenario(i, case, root)?;
-            let result = run(
-                &sc,
-                RunOptions {
-                    write: false,
-                    progress: false,
-                },
-            )?;
-            let failed = judge(
-                &result.metrics,
-                &result.ended,
-                &sc.bars,
-                sc.setup.geometry.joint_limit,
-            )
-            .failed();
-            let estimate =
-                (!result.estimates.is_empty()).then(|| estimate_figures(&result.estimates));
-            Ok(Outcome {
-                case: *case,
-                ended: result.ended,
-                metrics: result.metrics,
-                failed,
-                estimate,
-            })
+            if skip(i) || super::run::STOP.load(Ordering::Relaxed) {
+                return Ok(None);
+            }
+            let outcome = run_case(family, root, i, case)?;
+            done(i, &outcome);
+            Ok(Some((i, outcome)))
         })
-        .collect()
+        .collect();
+    Ok(results?.into_iter().flatten().collect())
+}
+
+/// Run case `i` of `family` and judge it.
+fn run_case(family: &Family, root: &Path, i: usize, case: &Case) -> anyhow::Result<Outcome> {
+    let sc = family.scenario(i, case, root)?;
+    let result = run(
+        &sc,
+        RunOptions {
+            write: false,
+            progress: false,
+        },
+    )?;
+    let failed = judge(
+        &result.metrics,
+        &result.ended,
+        &sc.bars,
+        sc.setup.geometry.joint_limit,
+    )
+    .failed();
+    let estimate = (!result.estimates.is_empty()).then(|| estimate_figures(&result.estimates));
+    Ok(Outcome {
+        case: *case,
+        ended: result.ended,
+        metrics: result.metrics,
+        failed,
+        estimate,
+    })
 }
 
 /// The error of the terrain in use at the head adaptive motion's start, and
@@ -294,6 +416,16 @@ fn error_columns(e: Option<EstimateError>) -> String {
 /// sensor has the estimate's columns too.
 pub fn table(outcomes: &[Outcome]) -> String {
     let sensed = outcomes.iter().any(|o| o.estimate.is_some());
+    let mut s = header(sensed);
+    for (i, o) in outcomes.iter().enumerate() {
+        s += &row(i + 1, o, sensed);
+        s.push('\n');
+    }
+    s
+}
+
+/// The table's header line, with its newline.
+pub fn header(sensed: bool) -> String {
     let mut s = String::from(
         "run,height_m,roll_rad,pitch_rad,edge_yaw_rad,distance_m,heading_rad,passed,crossed,on_front_s,head_rms_mm,clearance_mm,clearance_link,clearance_t_s,support_margin_mm,support_margin_t_s,speed_limited_cycles,angle_limited_cycles,failed,ended",
     );
@@ -301,45 +433,117 @@ pub fn table(outcomes: &[Outcome]) -> String {
         s += ",est_ham_height_mm,est_ham_tilt_deg,est_ham_edge_mm,est_ham_yaw_deg,est_max_height_mm,est_max_tilt_deg,est_max_edge_mm,est_max_yaw_deg";
     }
     s.push('\n');
-    for (i, o) in outcomes.iter().enumerate() {
-        let (c, m) = (&o.case, &o.metrics);
-        let on_front = m
-            .reached_front_at
-            .map_or(String::new(), |t| format!("{t:.1}"));
+    s
+}
+
+/// Run `run`'s row of the table (no newline).
+pub fn row(run: usize, o: &Outcome, sensed: bool) -> String {
+    let (c, m) = (&o.case, &o.metrics);
+    let on_front = m
+        .reached_front_at
+        .map_or(String::new(), |t| format!("{t:.1}"));
+    let mut s = format!(
+        "{},{:.4},{:.4},{:.4},{:.4},{:.3},{:.4},{},{},{},{:.3},{:.3},{},{:.1},{:.2},{:.1},{},{},{},\"{}\"",
+        run,
+        c.height,
+        c.roll,
+        c.pitch,
+        c.edge_yaw,
+        c.distance,
+        c.heading,
+        o.passed(),
+        !o.failed.contains(&"crossed"),
+        on_front,
+        m.tracking_rms * 1e3,
+        m.min_clearance * 1e3,
+        m.min_clearance_link,
+        m.min_clearance_t,
+        m.min_support_margin * 1e3,
+        m.min_support_margin_t,
+        m.speed_limited_cycles,
+        m.angle_limited_cycles,
+        o.failed.join(" "),
+        o.ended.replace('"', "'"),
+    );
+    if sensed {
+        let (at_start, worst) = o.estimate.unwrap_or_default();
         s += &format!(
-            "{},{:.4},{:.4},{:.4},{:.4},{:.3},{:.4},{},{},{},{:.3},{:.3},{},{:.1},{:.2},{:.1},{},{},{},\"{}\"",
-            i + 1,
-            c.height,
-            c.roll,
-            c.pitch,
-            c.edge_yaw,
-            c.distance,
-            c.heading,
-            o.passed(),
-            !o.failed.contains(&"crossed"),
-            on_front,
-            m.tracking_rms * 1e3,
-            m.min_clearance * 1e3,
-            m.min_clearance_link,
-            m.min_clearance_t,
-            m.min_support_margin * 1e3,
-            m.min_support_margin_t,
-            m.speed_limited_cycles,
-            m.angle_limited_cycles,
-            o.failed.join(" "),
-            o.ended.replace('"', "'"),
+            ",{},{}",
+            error_columns(at_start),
+            error_columns(Some(worst))
         );
-        if sensed {
-            let (at_start, worst) = o.estimate.unwrap_or_default();
-            s += &format!(
-                ",{},{}",
-                error_columns(at_start),
-                error_columns(Some(worst))
-            );
-        }
-        s.push('\n');
     }
     s
+}
+
+/// The fields of a table row: the quoted `ended` kept whole.
+fn split_row(line: &str) -> Vec<&str> {
+    let mut cells = Vec::new();
+    let (mut start, mut quoted) = (0, false);
+    for (i, ch) in line.char_indices() {
+        match ch {
+            '"' => quoted = !quoted,
+            ',' if !quoted => {
+                cells.push(&line[start..i]);
+                start = i + 1;
+            }
+            _ => {}
+        }
+    }
+    cells.push(&line[start..]);
+    cells
+}
+
+impl Outcome {
+    /// The outcome a table row records, for the run of `case`: the figures
+    /// the summary and the picture use, as the row rounds them (a resumed
+    /// sweep's earlier runs). `None` for a row this table did not write.
+    pub fn from_row(line: &str, case: Case, sensed: bool) -> Option<(usize, Outcome)> {
+        let cells = split_row(line);
+        if cells.len() != 20 + if sensed { 8 } else { 0 } {
+            return None;
+        }
+        let number = |i: usize| cells[i].parse::<f64>().ok();
+        let count = |i: usize| cells[i].parse::<usize>().ok();
+        let failed = cells[18]
+            .split_whitespace()
+            .map(|b| BAR_ORDER.iter().find(|x| **x == b).copied())
+            .collect::<Option<Vec<_>>>()?;
+        let metrics = Metrics {
+            reached_front_at: number(9),
+            tracking_rms: number(10)? * 1e-3,
+            min_clearance: number(11)? * 1e-3,
+            min_clearance_link: count(12)?,
+            min_clearance_t: number(13)?,
+            min_support_margin: number(14)? * 1e-3,
+            min_support_margin_t: number(15)?,
+            speed_limited_cycles: count(16)?,
+            angle_limited_cycles: count(17)?,
+            ..Metrics::default()
+        };
+        let estimate = sensed.then(|| {
+            let part = |k: usize| {
+                Some(EstimateError {
+                    height: number(k)? * 1e-3,
+                    tilt: number(k + 1)?.to_radians(),
+                    edge: number(k + 2)? * 1e-3,
+                    yaw: number(k + 3)?.to_radians(),
+                })
+            };
+            (part(20), part(24).unwrap_or_default())
+        });
+        let ended = cells[19].trim_matches('"').to_string();
+        Some((
+            count(0)?,
+            Outcome {
+                case,
+                ended,
+                metrics,
+                failed,
+                estimate,
+            },
+        ))
+    }
 }
 
 /// What the command prints: the pass rate, how many miss each bar, the worst cases.
@@ -381,7 +585,8 @@ pub fn summary(family: &Family, outcomes: &[Outcome]) -> String {
 
 /// The pass/fail picture over the family's axes (SVG): the step's height
 /// against the edge's yaw, the front plane's pitch against its roll, the
-/// start distance against the heading; a pass is a green dot, a miss a red cross.
+/// start distance against the heading; a pass is a green dot, a miss a red
+/// cross labelled with its run number.
 pub fn picture(path: &Path, outcomes: &[Outcome]) -> Result<(), Box<dyn std::error::Error>> {
     use plotters::prelude::*;
     type Axis = fn(&Case) -> f64;
@@ -411,7 +616,7 @@ pub fn picture(path: &Path, outcomes: &[Outcome]) -> Result<(), Box<dyn std::err
     let (title, body) = root.split_vertically(40);
     title.titled(
         &format!(
-            "{passed} of {} runs pass every bar (green dot: pass, red cross: a bar missed)",
+            "{passed} of {} runs pass every bar (green dot: pass, red cross: a bar missed, with its run number)",
             outcomes.len()
         ),
         ("sans-serif", 20),
@@ -444,6 +649,20 @@ pub fn picture(path: &Path, outcomes: &[Outcome]) -> Result<(), Box<dyn std::err
                 .iter()
                 .filter(|o| !o.passed())
                 .map(|o| Cross::new((fx(&o.case), fy(&o.case)), 5, RED.stroke_width(2))),
+        )?;
+        // each miss labelled with its run number, for `sweep --only`
+        chart.draw_series(
+            outcomes
+                .iter()
+                .enumerate()
+                .filter(|(_, o)| !o.passed())
+                .map(|(i, o)| {
+                    Text::new(
+                        format!("{}", i + 1),
+                        (fx(&o.case), fy(&o.case)),
+                        ("sans-serif", 11).into_font().color(&RED),
+                    )
+                }),
         )?;
     }
     root.present()?;

@@ -28,6 +28,10 @@ pub struct Bars {
     pub r_angle: f64,
     /// Smallest support margin \[m\].
     pub support_margin: f64,
+    /// Least normal load on a wheel pair the scheme rests \[N\]: a wheel
+    /// the scheme relies on to push must press on the ground
+    /// (`-f64::INFINITY`: no bar, as for a plant that reports no loads).
+    pub rested_load: f64,
     /// Link housings may not touch the terrain.
     pub no_housing: bool,
 }
@@ -43,6 +47,7 @@ impl Bars {
             r_distance: 1e-3,
             r_angle: 0.5f64.to_radians(),
             support_margin: 0.010,
+            rested_load: f64::NEG_INFINITY,
             no_housing: true,
         }
     }
@@ -57,10 +62,17 @@ impl Bars {
             r_distance: f64::INFINITY,
             r_angle: f64::INFINITY,
             support_margin: 0.010,
+            rested_load: RESTED_LOAD,
             no_housing: true,
         }
     }
 }
+
+/// The physics bar on the least load of a rested wheel pair \[N\]: a quarter
+/// of what each of the paper's nine pairs carries on level ground (its 2.1 kg
+/// over nine pairs, about 2.3 N), so that a pair the scheme counts on to
+/// push and to hold the support can.
+pub const RESTED_LOAD: f64 = 0.5;
 
 /// A scenario file's `[bars]` or `[physics_bars]`: any bar changed, in the
 /// units of the summary (mm, deg).
@@ -74,6 +86,7 @@ pub struct BarsFile {
     pub r_distance_mm: Option<f64>,
     pub r_angle_deg: Option<f64>,
     pub support_margin_mm: Option<f64>,
+    pub rested_load_n: Option<f64>,
     pub no_housing: Option<bool>,
 }
 
@@ -90,6 +103,7 @@ impl BarsFile {
             r_distance: mm(self.r_distance_mm, defaults.r_distance),
             r_angle: deg(self.r_angle_deg, defaults.r_angle),
             support_margin: mm(self.support_margin_mm, defaults.support_margin),
+            rested_load: self.rested_load_n.unwrap_or(defaults.rested_load),
             no_housing: self.no_housing.unwrap_or(defaults.no_housing),
         }
     }
@@ -104,6 +118,7 @@ impl BarsFile {
             ("r_distance_mm", self.r_distance_mm),
             ("r_angle_deg", self.r_angle_deg),
             ("support_margin_mm", self.support_margin_mm),
+            ("rested_load_n", self.rested_load_n),
         ] {
             if v.is_some_and(f64::is_nan) {
                 return Err((
@@ -117,7 +132,7 @@ impl BarsFile {
 }
 
 /// The bars' names in the order [`judge`] checks them.
-pub const BAR_ORDER: [&str; 9] = [
+pub const BAR_ORDER: [&str; 10] = [
     "crossed",
     "clearance",
     "head_error",
@@ -125,15 +140,27 @@ pub const BAR_ORDER: [&str; 9] = [
     "r_at_switch",
     "joint_limit",
     "support",
+    "rested_load",
     "housing",
     "finite",
 ];
 
-/// One bar's result: its name, whether it held, and what was measured against what.
+/// What a bar said of a run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Outcome {
+    Pass,
+    Fail,
+    /// Nothing to judge: the bar is none for this plant, or the run never
+    /// reached what it measures (no cycle after the head adaptive motion, no
+    /// switch). Neither a pass nor a failure; the detail says why.
+    NotApplicable,
+}
+
+/// One bar's result: its name, its outcome, and what was measured against what.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Check {
     pub bar: &'static str,
-    pub passed: bool,
+    pub outcome: Outcome,
     pub detail: String,
 }
 
@@ -144,15 +171,16 @@ pub struct Verdict {
 }
 
 impl Verdict {
+    /// No bar failed (a bar with nothing to judge neither passes nor fails).
     pub fn passed(&self) -> bool {
-        self.checks.iter().all(|c| c.passed)
+        self.checks.iter().all(|c| c.outcome != Outcome::Fail)
     }
 
     /// The names of the bars that failed.
     pub fn failed(&self) -> Vec<&'static str> {
         self.checks
             .iter()
-            .filter(|c| !c.passed)
+            .filter(|c| c.outcome == Outcome::Fail)
             .map(|c| c.bar)
             .collect()
     }
@@ -161,11 +189,25 @@ impl Verdict {
     pub fn text(&self) -> String {
         let mut s = String::from("verdict:\n");
         for c in &self.checks {
-            let mark = if c.passed { "PASS" } else { "FAIL" };
+            let mark = match c.outcome {
+                Outcome::Pass => "PASS",
+                Outcome::Fail => "FAIL",
+                Outcome::NotApplicable => "n/a ",
+            };
             s += &format!("  {mark} {}: {}\n", c.bar, c.detail);
         }
         if self.passed() {
-            s += "PASS: every bar holds\n";
+            let na: Vec<&str> = self
+                .checks
+                .iter()
+                .filter(|c| c.outcome == Outcome::NotApplicable)
+                .map(|c| c.bar)
+                .collect();
+            if na.is_empty() {
+                s += "PASS: every bar holds\n";
+            } else {
+                s += &format!("PASS: every bar holds (n/a: {})\n", na.join(", "));
+            }
         } else {
             s += &format!("FAIL: {}\n", self.failed().join(", "));
         }
@@ -182,67 +224,72 @@ fn limit_text(limit: f64, scale: f64, unit: &str) -> String {
     }
 }
 
+/// A bar's outcome: `held` judged, or nothing to judge (`None`).
+fn outcome(held: Option<bool>) -> Outcome {
+    match held {
+        Some(true) => Outcome::Pass,
+        Some(false) => Outcome::Fail,
+        None => Outcome::NotApplicable,
+    }
+}
+
 /// Judge a run's figures (`ended`: how its log ended) by `bars`.
 pub fn judge(m: &Metrics, ended: &str, bars: &Bars, joint_limit: f64) -> Verdict {
     let mut checks = Vec::new();
-    let mut check = |bar: &'static str, passed: bool, detail: String| {
+    let mut check = |bar: &'static str, held: Option<bool>, detail: String| {
         checks.push(Check {
             bar,
-            passed,
+            outcome: outcome(held),
             detail,
         })
     };
     let crossed = ended == "complete" && m.reached_front_at.is_some() && m.all_on_front_at_end;
+    let yes = |b: bool| if b { "yes" } else { "no" };
     check(
         "crossed",
-        crossed,
+        Some(crossed),
         format!(
             "reached the front plane {}, whole robot on it at the end {}, run {}",
-            if m.reached_front_at.is_some() {
-                "yes"
-            } else {
-                "no"
-            },
-            if m.all_on_front_at_end { "yes" } else { "no" },
+            yes(m.reached_front_at.is_some()),
+            yes(m.all_on_front_at_end),
             ended
         ),
     );
-    check(
-        "clearance",
-        m.min_clearance >= bars.clearance,
-        format!(
-            "{:.2} mm, bar {}",
-            m.min_clearance * 1e3,
-            limit_text(bars.clearance, 1e3, "mm")
-        ),
-    );
+    let (held, detail) = if m.min_clearance.is_finite() {
+        (
+            Some(m.min_clearance >= bars.clearance),
+            format!(
+                "{:.2} mm, bar {}",
+                m.min_clearance * 1e3,
+                limit_text(bars.clearance, 1e3, "mm")
+            ),
+        )
+    } else {
+        (None, "no cycle with a finite pose was logged".into())
+    };
+    check("clearance", held, detail);
     tracking_checks(m, bars, &mut check);
-    check(
-        "joint_limit",
-        m.angle_limited_cycles == 0
-            && m.joint_stop_cycles == 0
-            && m.max_joint_angle <= joint_limit + 1e-9,
-        format!(
-            "largest joint {:.3} rad (limit {joint_limit:.3}), angle limit bound {} cycles, hard stop {} cycles",
-            m.max_joint_angle, m.angle_limited_cycles, m.joint_stop_cycles
-        ),
-    );
-    check(
-        "support",
-        m.min_support_margin >= bars.support_margin
-            && m.tipping_cycles == 0
-            && m.tipped_cycles == 0,
-        format!(
-            "smallest margin {:.1} mm (bar {}), tipped {} cycles",
-            m.min_support_margin * 1e3,
-            limit_text(bars.support_margin, 1e3, "mm"),
-            m.tipped_cycles.max(m.tipping_cycles)
-        ),
-    );
+    let (held, detail) = if m.cycles == 0 {
+        (None, "no cycle was logged".to_string())
+    } else {
+        (
+            Some(
+                m.angle_limited_cycles == 0
+                    && m.joint_stop_cycles == 0
+                    && m.max_joint_angle <= joint_limit + 1e-9,
+            ),
+            format!(
+                "largest joint {:.3} rad (limit {joint_limit:.3}), angle limit bound {} cycles, hard stop {} cycles",
+                m.max_joint_angle, m.angle_limited_cycles, m.joint_stop_cycles
+            ),
+        )
+    };
+    check("joint_limit", held, detail);
+    support_checks(m, bars, &mut check);
     if bars.no_housing {
         check(
             "housing",
-            m.housing_cycles == 0,
+            Some(m.housing_cycles == 0),
             format!(
                 "{} cycles with a link housing on the terrain",
                 m.housing_cycles
@@ -251,51 +298,113 @@ pub fn judge(m: &Metrics, ended: &str, bars: &Bars, joint_limit: f64) -> Verdict
     }
     check(
         "finite",
-        m.all_finite,
-        format!(
-            "every logged value finite: {}",
-            if m.all_finite { "yes" } else { "no" }
-        ),
+        Some(m.all_finite),
+        format!("every logged value finite: {}", yes(m.all_finite)),
     );
     Verdict { checks }
 }
 
+type CheckFn<'a> = dyn FnMut(&'static str, Option<bool>, String) + 'a;
+
+/// The support bars: the margin of the centre of mass inside the loaded
+/// wheels' support (no loaded pair at all fails it), and the least load
+/// on a pair the scheme rests.
+fn support_checks(m: &Metrics, bars: &Bars, check: &mut CheckFn<'_>) {
+    let tipped = m.tipped_cycles.max(m.tipping_cycles);
+    let (held, detail) = if m.min_support_margin == f64::NEG_INFINITY {
+        (
+            Some(false),
+            format!(
+                "fewer than two wheel pairs carried load in some cycle; tipped {tipped} cycles"
+            ),
+        )
+    } else if m.min_support_margin.is_finite() {
+        (
+            Some(m.min_support_margin >= bars.support_margin && tipped == 0),
+            format!(
+                "smallest margin {:.1} mm (bar {}), tipped {tipped} cycles",
+                m.min_support_margin * 1e3,
+                limit_text(bars.support_margin, 1e3, "mm"),
+            ),
+        )
+    } else {
+        (None, "no cycle's support was computed".into())
+    };
+    check("support", held, detail);
+    let (held, detail) = if bars.rested_load == f64::NEG_INFINITY {
+        (None, "no bar for this plant".to_string())
+    } else if m.least_rested_load.is_nan() {
+        (None, "this plant reports no wheel loads".into())
+    } else {
+        (
+            Some(m.least_rested_load >= bars.rested_load),
+            format!(
+                "least load on a pair the scheme rests {:.2} N (wheel {} at t = {:.1} s), bar {:.2} N",
+                m.least_rested_load,
+                m.least_rested_load_wheel,
+                m.least_rested_load_t,
+                bars.rested_load
+            ),
+        )
+    };
+    check("rested_load", held, detail);
+}
+
 /// The tracking bars: the head after the head adaptive motion, and `r`
 /// before every switch.
-fn tracking_checks(m: &Metrics, bars: &Bars, check: &mut impl FnMut(&'static str, bool, String)) {
-    check(
-        "head_error",
-        m.tracking_rms < bars.head_rms && m.tracking_max <= bars.head_max,
-        format!(
-            "RMS {:.2} mm (bar {}), max {:.2} mm (bar {})",
-            m.tracking_rms * 1e3,
-            limit_text(bars.head_rms, 1e3, "mm"),
-            m.tracking_max * 1e3,
-            limit_text(bars.head_max, 1e3, "mm")
+fn tracking_checks(m: &Metrics, bars: &Bars, check: &mut CheckFn<'_>) {
+    let tracked = m.tracking_cycles > 0;
+    let none = "no cycle after the head adaptive motion: nothing tracked".to_string();
+    let (held, detail) = if tracked {
+        (
+            Some(m.tracking_rms < bars.head_rms && m.tracking_max <= bars.head_max),
+            format!(
+                "RMS {:.2} mm (bar {}), max {:.2} mm (bar {})",
+                m.tracking_rms * 1e3,
+                limit_text(bars.head_rms, 1e3, "mm"),
+                m.tracking_max * 1e3,
+                limit_text(bars.head_max, 1e3, "mm")
+            ),
+        )
+    } else {
+        (None, none.clone())
+    };
+    check("head_error", held, detail);
+    let rms = format!("RMS {:.3} deg", m.heading_rms.to_degrees());
+    let (held, detail) = match (tracked, bars.heading_rms.is_finite()) {
+        (false, _) => (None, none),
+        (true, false) => (None, format!("{rms}, no bar for this plant")),
+        (true, true) => (
+            Some(m.heading_rms < bars.heading_rms),
+            format!(
+                "{rms}, bar {}",
+                limit_text(bars.heading_rms, 180.0 / std::f64::consts::PI, "deg")
+            ),
         ),
-    );
-    check(
-        "heading_error",
-        m.heading_rms < bars.heading_rms || bars.heading_rms.is_infinite(),
-        format!(
-            "RMS {:.3} deg, bar {}",
-            m.heading_rms.to_degrees(),
-            limit_text(bars.heading_rms, 180.0 / std::f64::consts::PI, "deg")
-        ),
-    );
-    let (d, a) = m.worst_contact(|_| true);
-    check(
-        "r_at_switch",
-        d < bars.r_distance && a < bars.r_angle,
-        format!(
-            "worst of {} intervals {:.2} mm, {:.3} deg (bars {}, {})",
-            m.intervals.len(),
-            d * 1e3,
-            a.to_degrees(),
-            limit_text(bars.r_distance, 1e3, "mm"),
-            limit_text(bars.r_angle, 180.0 / std::f64::consts::PI, "deg")
-        ),
-    );
+    };
+    check("heading_error", held, detail);
+    let (held, detail) = if bars.r_distance.is_infinite() && bars.r_angle.is_infinite() {
+        (None, "no bar for this plant".to_string())
+    } else if m.intervals.is_empty() {
+        (
+            None,
+            "no interval between switches was completed".to_string(),
+        )
+    } else {
+        let (d, a) = m.worst_contact(|_| true);
+        (
+            Some(d < bars.r_distance && a < bars.r_angle),
+            format!(
+                "worst of {} intervals {:.2} mm, {:.3} deg (bars {}, {})",
+                m.intervals.len(),
+                d * 1e3,
+                a.to_degrees(),
+                limit_text(bars.r_distance, 1e3, "mm"),
+                limit_text(bars.r_angle, 180.0 / std::f64::consts::PI, "deg")
+            ),
+        )
+    };
+    check("r_at_switch", held, detail);
 }
 
 #[cfg(test)]
@@ -312,7 +421,10 @@ mod tests {
             min_clearance: -0.3e-3,
             max_joint_angle: 1.1,
             min_support_margin: 0.015,
+            least_rested_load: 1.0,
             all_finite: true,
+            cycles: 1000,
+            tracking_cycles: 500,
             ..Metrics::default()
         }
     }
@@ -324,7 +436,12 @@ mod tests {
         let bars = Bars::kinematic();
         let good = judge(&crossing(), "complete", &bars, 1.57);
         assert!(good.passed(), "{}", good.text());
-        assert!(good.text().ends_with("PASS: every bar holds\n"));
+        assert!(
+            good.text()
+                .ends_with("PASS: every bar holds (n/a: r_at_switch, rested_load)\n"),
+            "{}",
+            good.text()
+        );
         type Spoil = fn(&mut Metrics);
         let cases: [(&str, Spoil); 5] = [
             ("clearance", |m| m.min_clearance = -1.2e-3),
@@ -370,5 +487,54 @@ mod tests {
         assert_eq!(bars.support_margin, 0.020);
         assert_eq!(bars.head_rms, Bars::kinematic().head_rms);
         assert_eq!(judge(&m, "complete", &bars, 1.57).failed(), vec!["support"]);
+    }
+
+    /// Issue 40.9: a bar with nothing to judge says n/a, not PASS: a run
+    /// that never left the head adaptive motion, a bar that is none for the
+    /// plant; and no support at all fails, in words, not as -inf.
+    #[test]
+    fn issue_40_9_a_bar_with_nothing_to_judge_is_not_a_pass() {
+        let stuck = Metrics {
+            tracking_cycles: 0,
+            tracking_rms: 0.0,
+            intervals: Vec::new(),
+            ..crossing()
+        };
+        let v = judge(&stuck, "complete", &Bars::kinematic(), 1.57);
+        let of = |v: &Verdict, bar: &str| v.checks.iter().find(|c| c.bar == bar).unwrap().clone();
+        for bar in ["head_error", "heading_error", "r_at_switch"] {
+            let c = of(&v, bar);
+            assert_eq!(c.outcome, Outcome::NotApplicable, "{}", v.text());
+            assert!(v.text().contains(&format!("n/a  {bar}: ")), "{}", v.text());
+        }
+        assert!(!v.text().contains("PASS head_error"));
+        // a physics record: no heading bar, so a tipped run's heading is not a PASS
+        let tipped = Metrics {
+            heading_rms: 13.969f64.to_radians(),
+            ..crossing()
+        };
+        let v = judge(&tipped, "complete", &Bars::physics(), 1.57);
+        assert_eq!(of(&v, "heading_error").outcome, Outcome::NotApplicable);
+        assert!(
+            of(&v, "heading_error")
+                .detail
+                .contains("no bar for this plant")
+        );
+        // the wheel-load bar is judged on a physics record
+        let unloaded = Metrics {
+            least_rested_load: 0.0,
+            least_rested_load_wheel: 9,
+            ..crossing()
+        };
+        let v = judge(&unloaded, "complete", &Bars::physics(), 1.57);
+        assert_eq!(v.failed(), vec!["rested_load"], "{}", v.text());
+        // no loaded pair at all
+        let fallen = Metrics {
+            min_support_margin: f64::NEG_INFINITY,
+            ..crossing()
+        };
+        let v = judge(&fallen, "complete", &Bars::kinematic(), 1.57);
+        assert_eq!(v.failed(), vec!["support"]);
+        assert!(!v.text().contains("inf"), "{}", v.text());
     }
 }
