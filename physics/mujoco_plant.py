@@ -510,8 +510,9 @@ def run(args):
 def main():
     ap = argparse.ArgumentParser(
         description=__doc__.split("\n\n")[0],
-        epilog="Relative paths inside a scenario (robot, output) resolve against the folder "
-        "this command runs in, as snakecross resolves them.",
+        epilog="Relative paths inside a scenario (robot, output) resolve against the repository "
+        "the scenario file is in (the nearest folder above it holding robots/), as snakecross "
+        "resolves them; this command's own --out against the folder it runs in.",
     )
     ap.add_argument("scenario", help="scenario file, e.g. scenarios/condition1.toml")
     ap.add_argument("--out", help="output folder (default out/physics/NAME)")

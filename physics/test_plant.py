@@ -232,6 +232,16 @@ class CommandLine(unittest.TestCase):
             self.assertIn("not valid TOML", refused.stderr)
             self.assertNotIn("Traceback", refused.stderr)
 
+    def test_issue_40_4_a_repository_scenario_runs_from_any_folder(self):
+        import tempfile
+
+        scenario = os.path.join(mp.REPOSITORY, "scenarios", "condition1.toml")
+        with tempfile.TemporaryDirectory() as elsewhere:
+            shown = self.plant(scenario, "--duration", "1", "--no-report", "--quiet",
+                               "--out", "run", cwd=elsewhere)
+            self.assertEqual(shown.returncode, 0, shown.stderr)
+            self.assertTrue(os.path.exists(os.path.join(elsewhere, "run", "physics.jsonl")))
+
     def test_issue_40_12_help_lists_every_physical_figure_and_every_option(self):
         shown = self.plant("--help", cwd=os.getcwd())
         self.assertEqual(shown.returncode, 0)

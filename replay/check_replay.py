@@ -62,7 +62,10 @@ def check(page: pathlib.Path) -> list[str]:
 
 
 def main() -> int:
-    if len(sys.argv) != 2:
+    if sys.argv[1:] in (["-h"], ["--help"]):
+        print(__doc__)
+        return 0
+    if len(sys.argv) != 2 or sys.argv[1].startswith("-") or not pathlib.Path(sys.argv[1]).is_file():
         print(__doc__, file=sys.stderr)
         return 2
     page = pathlib.Path(sys.argv[1])

@@ -4,6 +4,12 @@
 # results/families/NAME-s1/sweep.csv. Then `cargo run --release -- results`
 # writes RESULTS.md. Minutes per family on two cores (paper_sensed about 20).
 set -euo pipefail
+# no arguments: --help prints the lines above, anything else is refused
+case "${1-}" in
+    "") ;;
+    -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d' | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "$0: takes no arguments (its settings are environment variables; --help)" >&2; exit 2 ;;
+esac
 cd "$(dirname "$0")/.."
 cargo build --release
 FAMILIES=${FAMILIES:-"paper n7 paper_sensed"}

@@ -5,6 +5,12 @@
 # Then `cargo run --release -- results` writes RESULTS.md. About 5 minutes
 # on two cores.
 set -euo pipefail
+# no arguments: --help prints the lines above, anything else is refused
+case "${1-}" in
+    "") ;;
+    -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d' | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "$0: takes no arguments (its settings are environment variables; --help)" >&2; exit 2 ;;
+esac
 cd "$(dirname "$0")/.."
 cargo build --release
 python3 -m pip install --quiet --disable-pip-version-check -r physics/requirements.txt

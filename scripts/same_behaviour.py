@@ -146,7 +146,10 @@ def compare(old, new):
 
 
 def main(argv):
-    if len(argv) >= 2 and argv[0] == "record":
+    if argv in (["-h"], ["--help"]):
+        print(__doc__)
+        return 0
+    if len(argv) >= 2 and argv[0] == "record" and set(argv[2:]) <= {"--sensed"}:
         record(argv[1], "--sensed" in argv[2:])
         return 0
     if len(argv) == 3 and argv[0] == "compare":

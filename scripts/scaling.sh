@@ -6,6 +6,12 @@
 # condition 1's terrain. Works in a scratch copy of the committed tree.
 #   bash scripts/scaling.sh            (about 5 minutes on 2 cores)
 set -euo pipefail
+# no arguments: --help prints the lines above, anything else is refused
+case "${1-}" in
+    "") ;;
+    -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d' | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "$0: takes no arguments (its settings are environment variables; --help)" >&2; exit 2 ;;
+esac
 root=$(cd "$(dirname "$0")/.." && pwd)
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT

@@ -120,8 +120,15 @@ enum Command {
     },
 }
 
+/// The folder the relative paths inside `file` resolve against
+/// (`setup::project_root`: the repository the file is in).
+fn root_of(file: &std::path::Path) -> PathBuf {
+    snakecross::setup::project_root(file)
+}
+
+/// The folder of the commands that read the repository's own files.
 fn workspace_root() -> PathBuf {
-    std::env::current_dir().expect("current directory")
+    PathBuf::from(".")
 }
 
 /// Let a closed pipe end the program quietly, as `cat | head` does, instead
@@ -164,9 +171,10 @@ fn run(cli: Cli) -> Result<()> {
             states,
             scenario,
         }) => commands::bench::run(&workspace_root(), &robot, states, scenario.as_deref()),
-        Some(Command::Serve { scenario }) => commands::serve::run(&workspace_root(), &scenario),
+        Some(Command::Serve { scenario }) => commands::serve::run(&root_of(&scenario), &scenario),
         Some(Command::Describe { scenario, scan }) => {
-            let sc = snakecross::sim::scenario::Scenario::from_file(&scenario, &workspace_root())?;
+            let sc =
+                snakecross::sim::scenario::Scenario::from_file(&scenario, &root_of(&scenario))?;
             let v = if scan {
                 snakecross::sim::range_sensor::initial_scan(&sc)?
             } else {
@@ -180,7 +188,7 @@ fn run(cli: Cli) -> Result<()> {
             record,
             out,
             report_only,
-        }) => commands::report::run(&workspace_root(), &scenario, &record, out, report_only),
+        }) => commands::report::run(&root_of(&scenario), &scenario, &record, out, report_only),
         Some(Command::Faults) => commands::faults::run_table(&workspace_root()),
         Some(Command::Results { check }) => commands::results::run(&workspace_root(), check),
         Some(Command::Sweep {
@@ -190,7 +198,7 @@ fn run(cli: Cli) -> Result<()> {
             jobs,
             restart,
         }) => commands::sweep::run(
-            &workspace_root(),
+            &root_of(&family),
             &family,
             commands::sweep::Options {
                 out,
@@ -203,7 +211,7 @@ fn run(cli: Cli) -> Result<()> {
             scenario,
             out,
             report_only,
-        }) => commands::run::run(&workspace_root(), &scenario, out, report_only),
+        }) => commands::run::run(&root_of(&scenario), &scenario, out, report_only),
         None => commands::run::run(
             &workspace_root(),
             std::path::Path::new("scenarios/condition1.toml"),

@@ -161,3 +161,31 @@ pub fn visit_robot<V: kinematics::interface::RobotVisitor>(
 ) -> anyhow::Result<V::Output> {
     crate::generated_robot::visit(&setup.file, &setup.robot_file, &setup.geometry, visitor)
 }
+
+/// The folder relative paths inside `file` (`robot`, `output`, a family's
+/// `scenario`) resolve against: the nearest folder above the file that
+/// holds a `robots/` folder (the repository the file belongs to), so a
+/// command works from any folder; `.` where that is the current folder, or
+/// where no folder above the file has one (a file outside a repository:
+/// its paths resolve against the current folder).
+pub fn project_root(file: &Path) -> std::path::PathBuf {
+    let here = std::path::PathBuf::from(".");
+    let Ok(abs) = file.canonicalize() else {
+        return here;
+    };
+    let cwd = std::env::current_dir().and_then(|c| c.canonicalize()).ok();
+    match abs.ancestors().skip(1).find(|d| d.join("robots").is_dir()) {
+        Some(dir) if Some(dir) != cwd.as_deref() => dir.to_path_buf(),
+        _ => here,
+    }
+}
+
+/// `path` from a file, resolved against `root` ([`project_root`]): as
+/// written where `root` is the current folder.
+pub fn resolve(root: &Path, path: &str) -> std::path::PathBuf {
+    if root == Path::new(".") {
+        std::path::PathBuf::from(path)
+    } else {
+        root.join(path)
+    }
+}

@@ -182,3 +182,75 @@ fn a_run_that_never_reaches_the_edge_writes_its_outputs_and_says_where_it_stayed
         );
     }
 }
+
+/// Issue 40.4: a scenario's relative paths resolve against the repository
+/// the file is in, so a command works from any folder.
+#[test]
+fn issue_40_4_a_scenario_resolves_its_paths_against_its_repository_from_any_folder() {
+    let elsewhere = std::env::temp_dir();
+    let scenario = root().join("scenarios/condition1.toml");
+    let out = Command::new(env!("CARGO_BIN_EXE_snakecross"))
+        .arg("describe")
+        .arg(&scenario)
+        .current_dir(&elsewhere)
+        .output()
+        .expect("running snakecross");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    let described: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let output = described["output"].as_str().unwrap();
+    assert_eq!(
+        std::path::Path::new(output),
+        root().canonicalize().unwrap().join("out/condition1")
+    );
+}
+
+/// Issue 40 ("Done when"): every subcommand and script of the repository
+/// answers `--help` with exit 0 and refuses an unknown flag with a usage
+/// error (the MuJoCo plant's own test checks it, where MuJoCo is installed).
+#[test]
+fn every_subcommand_and_script_answers_help_and_refuses_an_unknown_flag() {
+    let run = |program: &str, args: &[&str]| {
+        Command::new(program)
+            .args(args)
+            .current_dir(root())
+            .output()
+            .unwrap_or_else(|e| panic!("{program}: {e}"))
+    };
+    let snakecross = env!("CARGO_BIN_EXE_snakecross");
+    let subcommands = [
+        "describe", "report", "run", "sweep", "bench", "serve", "faults", "results", "eval",
+    ];
+    let mut commands: Vec<(String, Vec<String>)> = subcommands
+        .iter()
+        .map(|s| (snakecross.to_string(), vec![s.to_string()]))
+        .collect();
+    commands.push((snakecross.to_string(), vec![]));
+    for script in [
+        "scripts/same_behaviour.py",
+        "replay/check_replay.py",
+        "examples/python/snake_client.py",
+    ] {
+        commands.push(("python3".into(), vec![script.into()]));
+    }
+    for script in [
+        "scripts/family_results.sh",
+        "scripts/mujoco_results.sh",
+        "scripts/scaling.sh",
+    ] {
+        commands.push(("bash".into(), vec![script.into()]));
+    }
+    for (program, prefix) in &commands {
+        let with = |extra: &str| {
+            let mut a: Vec<&str> = prefix.iter().map(String::as_str).collect();
+            a.push(extra);
+            run(program, &a)
+        };
+        let help = with("--help");
+        assert_eq!(help.status.code(), Some(0), "{program} {prefix:?} --help");
+        assert!(!help.stdout.is_empty(), "{program} {prefix:?} --help printed nothing");
+        let bogus = with("--bogus");
+        assert_eq!(bogus.status.code(), Some(2), "{program} {prefix:?} --bogus");
+        assert!(!String::from_utf8_lossy(&bogus.stderr).contains("panicked"));
+    }
+}

@@ -180,7 +180,7 @@ fn exercise(sc: Scenario, what: &str, plot_dir: &Path) {
     assert_no_placeholder(what, &m.summary(&sc.setup.geometry));
     assert_no_placeholder(what, &verdict.text());
     std::fs::create_dir_all(plot_dir).unwrap();
-    snakecross::sim::plot::all(plot_dir, &sc.setup.geometry, &front, &result.rows)
+    snakecross::sim::plot::all(plot_dir, &sc.setup.geometry, &front, &result.rows, &sc.bars)
         .unwrap_or_else(|e| panic!("{what}: plotting: {e}"));
 }
 

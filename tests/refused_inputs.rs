@@ -320,3 +320,30 @@ fn issue_41_9_text_that_is_not_utf8_is_refused_at_its_line() {
         &["not UTF-8", "line 2, column 1"],
     );
 }
+
+/// Issue 40.5: a robot file outside `robots/` is told the command the
+/// generator accepts (it takes robot files in `robots/` only).
+#[test]
+fn issue_40_5_a_robot_outside_robots_is_told_a_command_the_generator_takes() {
+    let dir = scratch("outside");
+    let robot = dir.join("other.toml");
+    let text = std::fs::read_to_string(root().join("robots/paper.toml"))
+        .unwrap()
+        .replace("name = \"paper\"", "name = \"other\"");
+    std::fs::write(&robot, text).unwrap();
+    let out = snakecross(&[
+        "eval",
+        robot.to_str().unwrap(),
+        "states/paper_straddle.json",
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    let expected = format!(
+        "cp {} robots/ && cargo run --release -p codegen -- robots/other.toml",
+        robot.display()
+    );
+    assert!(
+        stderr.contains(&expected),
+        "expected {expected:?} in {stderr}"
+    );
+}

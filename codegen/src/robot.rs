@@ -212,9 +212,19 @@ pub fn type_name(name: &str) -> String {
         .collect()
 }
 
-/// Command that regenerates the code of robot file `source`.
+/// Command that regenerates the code of robot file `source`: the
+/// generator takes robot files in `robots/` only, so a file elsewhere is
+/// copied there first.
 pub fn regenerate_command(source: &str) -> String {
-    format!("cargo run --release -p codegen -- {source}")
+    let path = std::path::Path::new(source);
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned());
+    match name {
+        Some(name) if path.parent() != Some(std::path::Path::new(crate::ROBOTS_DIR)) => format!(
+            "cp {source} {dir}/ && cargo run --release -p codegen -- {dir}/{name}",
+            dir = crate::ROBOTS_DIR
+        ),
+        _ => format!("cargo run --release -p codegen -- {source}"),
+    }
 }
 
 fn describe(c: Config, n: usize) -> String {

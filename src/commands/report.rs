@@ -70,7 +70,7 @@ pub fn run(
         sc.setup.geometry.joint_limit,
     );
     summary += &verdict.text();
-    write_summary_and_plots(&sc, &rec.rows, &summary)?;
+    write_summary_and_plots(&sc, &rec.rows, &summary, &sc.physics_bars)?;
     write_result(
         &sc,
         &ScenarioResult::of(&sc.name, "record", &metrics, &verdict),

@@ -57,7 +57,7 @@ pub fn run_scenario(sc: &Scenario, report_only: bool) -> Result<()> {
             .map_err(|e| anyhow::anyhow!("plotting: {e}"))?;
     }
     summary += &verdict.text();
-    write_summary_and_plots(sc, &result.rows, &summary)?;
+    write_summary_and_plots(sc, &result.rows, &summary, &sc.bars)?;
     write_result(
         sc,
         &ScenarioResult::of(&sc.name, "kinematic", &result.metrics, &verdict),
@@ -91,12 +91,17 @@ pub fn fail_on(verdict: &Verdict, name: &str, report_only: bool) -> Result<()> {
 }
 
 /// Print the summary, and write it and the plots into the scenario's output folder.
-pub fn write_summary_and_plots(sc: &Scenario, rows: &[Row], summary: &str) -> Result<()> {
+pub fn write_summary_and_plots(
+    sc: &Scenario,
+    rows: &[Row],
+    summary: &str,
+    bars: &snakecross::sim::verdict::Bars,
+) -> Result<()> {
     print!("{summary}");
     snakecross::sim::log::write_atomic(&sc.output.join("summary.txt"), summary.as_bytes())?;
     let t = &sc.setup.terrain;
     let front = kinematics::frames::FrontPlane::new(t.p_front, t.theta_front);
-    snakecross::sim::plot::all(&sc.output, &sc.setup.geometry, &front, rows)
+    snakecross::sim::plot::all(&sc.output, &sc.setup.geometry, &front, rows, bars)
         .map_err(|e| anyhow::anyhow!("plotting: {e}"))?;
     let title = format!("snakecross: {}", sc.output.display());
     snakecross::sim::replay::write(

@@ -1,11 +1,13 @@
 //! The kinematic simulation of the paper's experiments.
 
+pub mod axes;
 pub mod clearance;
 pub mod faults;
 pub mod log;
 pub mod metrics;
 pub mod plant;
 pub mod plot;
+pub mod plot_judged;
 pub mod pose;
 pub mod range_sensor;
 pub mod record;

@@ -9,7 +9,7 @@ use nalgebra::Vector3;
 use plotters::prelude::*;
 use std::path::Path;
 
-type Res = Result<(), Box<dyn std::error::Error>>;
+use super::axes::{Res, tick_label};
 
 /// One panel: measured and target series against time, with switch times marked.
 struct Panel<'a> {
@@ -23,11 +23,16 @@ struct Panel<'a> {
 struct Labels {
     target: &'static str,
     measured: &'static str,
+    /// The y range from the 2nd to the 98th percentile of the values, the
+    /// rest drawn at its edge: a first transient then does not flatten
+    /// what follows it (the estimate's error).
+    robust: bool,
 }
 
 const TRACKING: Labels = Labels {
     target: "target",
     measured: "measured",
+    robust: false,
 };
 
 fn switch_times(rows: &[Row]) -> Vec<f64> {
@@ -70,7 +75,15 @@ fn draw_labelled(
         if !(t0.is_finite() && lo.is_finite()) {
             continue;
         }
+        if labels.robust {
+            let mut v: Vec<f64> = p.measured.iter().chain(&p.target).map(|q| q.1).collect();
+            v.sort_by(f64::total_cmp);
+            let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
+            (lo, hi) = (at(0.02), at(0.98));
+        }
         let pad = ((hi - lo) * 0.1).max(1e-6);
+        let (y_lo, y_hi) = (lo - pad, hi + pad);
+        let clip = |q: &(f64, f64)| (q.0, q.1.clamp(y_lo, y_hi));
         // headroom above the data for the legend, so it covers none of it
         let headroom = 0.4 * (hi - lo + 2.0 * pad);
         let mut chart = ChartBuilder::on(area)
@@ -79,10 +92,13 @@ fn draw_labelled(
             .x_label_area_size(30)
             .y_label_area_size(70)
             .build_cartesian_2d(t0..t1.max(t0 + 1e-6), (lo - pad)..(hi + pad + headroom))?;
+        let span = hi + pad + headroom - (lo - pad);
         chart
             .configure_mesh()
             .x_desc("t [s]")
             .y_desc(p.unit)
+            .x_label_formatter(&|v| tick_label(*v, t1 - t0))
+            .y_label_formatter(&|v| tick_label(*v, span))
             .light_line_style(WHITE.mix(0.0))
             .draw()?;
         for &s in switches.iter().filter(|&&s| s >= t0 && s <= t1) {
@@ -95,20 +111,25 @@ fn draw_labelled(
         }
         chart
             .draw_series(DashedLineSeries::new(
-                p.target.iter().copied(),
+                p.target.iter().map(clip),
                 6,
                 4,
                 RED.stroke_width(2),
             ))?
             .label(labels.target)
-            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], RED));
+            .legend(|(x, y)| {
+                // dashed, as the series is drawn
+                EmptyElement::at((x, y))
+                    + PathElement::new([(0, 0), (7, 0)], RED.stroke_width(2))
+                    + PathElement::new([(12, 0), (20, 0)], RED.stroke_width(2))
+            });
         chart
             .draw_series(LineSeries::new(
-                p.measured.iter().copied(),
+                p.measured.iter().map(clip),
                 BLUE.stroke_width(2),
             ))?
             .label(labels.measured)
-            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLUE));
+            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLUE.stroke_width(2)));
         chart
             .configure_series_labels()
             .position(SeriesLabelPosition::UpperRight)
@@ -226,6 +247,7 @@ pub fn errors(path: &Path, rows: &[Row]) -> Res {
         &Labels {
             target: "zero",
             measured: "error",
+            robust: false,
         },
     )
 }
@@ -284,7 +306,6 @@ pub fn connection(path: &Path, rows: &[Row]) -> Res {
     )
 }
 
-/// Snapshots of the body over the two planes (Figs. 11(a), 12(a)), in an oblique view.
 /// The robot's centre line at `count` evenly spaced rows.
 fn snapshots(g: &Geometry, rows: &[Row], count: usize) -> Vec<(f64, Vec<Vector3<f64>>)> {
     (0..count)
@@ -293,44 +314,38 @@ fn snapshots(g: &Geometry, rows: &[Row], count: usize) -> Vec<(f64, Vec<Vector3<
         .collect()
 }
 
-/// The terrain as grid lines over `[x0, x1] x [y0, y1]`: the rear plane up
-/// to the edge, the front plane beyond it.
-fn terrain_lines(
-    front: &FrontPlane<f64>,
-    (x0, x1, y0, y1): (f64, f64, f64, f64),
-) -> Vec<Vec<(f64, f64, f64)>> {
-    let surface = |x: f64, y: f64| {
-        let p = Vector3::new(x, y, 0.0);
-        if front.x_of(&p) >= 0.0 {
-            front.height_above(x, y)
-        } else {
-            0.0
-        }
-    };
-    let steps = 24;
-    // a line across the grid at fraction `u` of one axis, sampled along the other
-    let line = |u: f64, along_x: bool| -> Vec<(f64, f64, f64)> {
-        (0..=120)
-            .map(|k| k as f64 / 120.0)
-            .map(|v| {
-                let (x, y) = if along_x {
-                    (x0 + (x1 - x0) * v, y0 + (y1 - y0) * u)
-                } else {
-                    (x0 + (x1 - x0) * u, y0 + (y1 - y0) * v)
-                };
-                (x, surface(x, y), y)
-            })
-            .collect()
-    };
-    let mut lines = Vec::new();
-    for i in 0..=steps {
-        let u = i as f64 / steps as f64;
-        lines.push(line(u, true));
-        lines.push(line(u, false));
-    }
-    lines
+/// Axis ranges around `[lo, hi]` (per axis) drawn at one scale on a plot
+/// area of `w` by `h` pixels, with `pad` metres around: true scale.
+fn true_scale(
+    lo: (f64, f64),
+    hi: (f64, f64),
+    pad: f64,
+    w: f64,
+    h: f64,
+) -> ((f64, f64), (f64, f64)) {
+    let (dx, dy) = (hi.0 - lo.0 + 2.0 * pad, hi.1 - lo.1 + 2.0 * pad);
+    let scale = (dx / w).max(dy / h);
+    let (cx, cy) = (0.5 * (lo.0 + hi.0), 0.5 * (lo.1 + hi.1));
+    let (hw, hh) = (0.5 * scale * w, 0.5 * scale * h);
+    ((cx - hw, cx + hw), (cy - hh, cy + hh))
 }
 
+/// The pixel size of a chart's plotting area in `area` (`w` by `h`), with
+/// the margins and label areas the views use.
+const VIEW_MARGIN: u32 = 12;
+const VIEW_X_LABELS: u32 = 45;
+const VIEW_Y_LABELS: u32 = 65;
+
+fn plot_area(w: u32, h: u32) -> (f64, f64) {
+    (
+        f64::from(w - 2 * VIEW_MARGIN - VIEW_Y_LABELS),
+        f64::from(h - 2 * VIEW_MARGIN - VIEW_X_LABELS),
+    )
+}
+
+/// The centre line at several times (Figs. 11(a), 12(a)), at true scale:
+/// a top view (x, y) with the edge, and a side view along the edge's
+/// normal (distance from the edge, z) over the terrain's profile.
 pub fn motion(
     path: &Path,
     g: &Geometry,
@@ -338,92 +353,205 @@ pub fn motion(
     rows: &[Row],
     snapshots: usize,
 ) -> Res {
-    let bodies = self::snapshots(g, rows, snapshots);
-    let pts = bodies.iter().flat_map(|(_, b)| b.iter());
-    let (mut lo, mut hi) = (
-        Vector3::repeat(f64::INFINITY),
-        Vector3::repeat(f64::NEG_INFINITY),
-    );
-    for p in pts {
-        lo = lo.inf(p);
-        hi = hi.sup(p);
-    }
-    // a run with no logged pose (refused from its first cycle, or shorter
-    // than one): the terrain around the edge, with no robot on it
-    if bodies.is_empty() {
-        (lo, hi) = (front.origin, front.origin);
-    }
-    // equal spans in x and y, so the robot's shape is not distorted in the plane
-    let span = (hi.x - lo.x).max(hi.y - lo.y) * 0.5 + 0.1;
-    let (cx, cy) = (0.5 * (lo.x + hi.x), 0.5 * (lo.y + hi.y));
-    let (x0, x1, y0, y1) = (cx - span, cx + span, cy - span, cy + span);
-    // z from below the lowest point (a step down goes below z = 0); at true
-    // scale the robot would be a line on the floor of a tall box, so z is
-    // drawn larger, by a factor the caption states (replay.html is to scale)
-    let z0 = lo.z.min(front.origin.z).min(0.0) - 0.05;
-    let z1 = z0 + (1.5 * (hi.z.max(front.origin.z) - z0)).max(0.3);
-    let exaggeration = (2.0 * span / (z1 - z0)).round();
-    let root = SVGBackend::new(path, (1000, 700)).into_drawing_area();
+    let view = View::new(front, self::snapshots(g, rows, snapshots));
+    let (w, top_h, side_h) = (1100, 560, 330);
+    let root = SVGBackend::new(path, (w, top_h + side_h + 40)).into_drawing_area();
     root.fill(&WHITE)?;
-    let mut chart = ChartBuilder::on(&root)
-        .margin(10)
-        .caption(
-            format!(
-                "Centre line at several times over the rear and front planes (m; z drawn {exaggeration}x larger than x, y)"
-            ),
-            ("sans-serif", 18),
-        )
-        .build_cartesian_3d(x0..x1, z0..z1, y0..y1)?;
-    chart.with_projection(|mut p| {
-        p.pitch = 0.45;
-        p.yaw = -0.6;
-        p.scale = 0.85;
-        p.into_matrix()
-    });
-    chart
-        .configure_axes()
-        .light_grid_style(BLACK.mix(0.08))
-        .max_light_lines(4)
-        .draw()?;
-    // terrain: rear plane up to the edge, front plane beyond it, drawn as grids
-    // plotters does not clip in 3-D: a tilted front plane leaving the z range
-    // is drawn in pieces, inside it only
-    for line in terrain_lines(front, (x0, x1, y0, y1)) {
-        for piece in line.split(|p| p.1 < z0 || p.1 > z1) {
-            if piece.len() > 1 {
-                chart.draw_series(LineSeries::new(piece.iter().copied(), BLACK.mix(0.15)))?;
-            }
-        }
-    }
-    let n = bodies.len().max(2) as f64;
-    for (i, (t, b)) in bodies.iter().enumerate() {
-        let colour = HSLColor(0.66 * (1.0 - i as f64 / (n - 1.0)), 0.8, 0.45);
-        chart
-            .draw_series(LineSeries::new(
-                b.iter().map(|p| (p.x, p.z, p.y)),
-                colour.stroke_width(3),
-            ))?
-            .label(format!("t = {t:.0} s"))
-            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(3)));
-        chart.draw_series(
-            b.iter()
-                .step_by(2)
-                .skip(1)
-                .map(|p| Circle::new((p.x, p.z, p.y), 3, colour.filled())),
-        )?;
-    }
-    chart
-        .configure_series_labels()
-        .border_style(BLACK)
-        .background_style(WHITE.mix(0.8))
-        .draw()?;
+    let (title, body) = root.split_vertically(40);
+    title.titled(
+        "Centre line at several times, at true scale: from above, and from the side along the edge's normal",
+        ("sans-serif", 18),
+    )?;
+    let (top, side) = body.split_vertically(top_h);
+    view.draw_top(&top, front, plot_area(w, top_h))?;
+    view.draw_side(&side, g, front, plot_area(w, side_h))?;
     root.present()?;
     Ok(())
 }
 
+/// What the motion picture draws: the snapshots, and their extent along
+/// the edge's normal and along the edge (none logged: the edge itself).
+struct View {
+    bodies: Vec<(f64, Vec<Vector3<f64>>)>,
+    /// The edge's normal toward the front plane, horizontal.
+    normal: [f64; 2],
+    origin: Vector3<f64>,
+}
+
+type Area<'a> = DrawingArea<SVGBackend<'a>, plotters::coord::Shift>;
+
+impl View {
+    fn new(front: &FrontPlane<f64>, bodies: Vec<(f64, Vec<Vector3<f64>>)>) -> View {
+        View {
+            bodies,
+            normal: front.toward_front(),
+            origin: front.origin,
+        }
+    }
+
+    /// Distance along the edge's normal from the edge.
+    fn along(&self, p: &Vector3<f64>) -> f64 {
+        let [nx, ny] = self.normal;
+        (p.x - self.origin.x) * nx + (p.y - self.origin.y) * ny
+    }
+
+    /// Distance along the edge.
+    fn across(&self, p: &Vector3<f64>) -> f64 {
+        let [nx, ny] = self.normal;
+        -(p.x - self.origin.x) * ny + (p.y - self.origin.y) * nx
+    }
+
+    /// The smallest and largest `f` over every snapshot's points, `at`
+    /// both where there is none.
+    fn bound(&self, f: impl Fn(&Vector3<f64>) -> f64, at: f64) -> (f64, f64) {
+        let (a, b) = self
+            .bodies
+            .iter()
+            .flat_map(|(_, b)| b.iter())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                (a.min(f(p)), b.max(f(p)))
+            });
+        if a.is_finite() { (a, b) } else { (at, at) }
+    }
+
+    fn colour(&self, i: usize) -> HSLColor {
+        let n = self.bodies.len().max(2) as f64;
+        HSLColor(0.66 * (1.0 - i as f64 / (n - 1.0)), 0.8, 0.45)
+    }
+
+    /// The top view: x, y with the edge dashed.
+    fn draw_top(&self, area: &Area<'_>, front: &FrontPlane<f64>, (pw, ph): (f64, f64)) -> Res {
+        let o = front.origin;
+        let (x_lo, x_hi) = self.bound(|p| p.x, o.x);
+        let (y_lo, y_hi) = self.bound(|p| p.y, o.y);
+        let ((x0, x1), (y0, y1)) = true_scale((x_lo, y_lo), (x_hi, y_hi), 0.1, pw, ph);
+        let mut chart = ChartBuilder::on(area)
+            .margin(VIEW_MARGIN)
+            .x_label_area_size(VIEW_X_LABELS)
+            .y_label_area_size(VIEW_Y_LABELS)
+            .build_cartesian_2d(x0..x1, y0..y1)?;
+        chart
+            .configure_mesh()
+            .x_desc("x [m]")
+            .y_desc("y [m]")
+            .x_label_formatter(&|v| tick_label(*v, x1 - x0))
+            .y_label_formatter(&|v| tick_label(*v, y1 - y0))
+            .light_line_style(BLACK.mix(0.05))
+            .draw()?;
+        let [nx, ny] = self.normal;
+        let reach = (x1 - x0) + (y1 - y0);
+        chart
+            .draw_series(DashedLineSeries::new(
+                [
+                    (o.x - ny * reach, o.y + nx * reach),
+                    (o.x + ny * reach, o.y - nx * reach),
+                ],
+                8,
+                5,
+                BLACK.stroke_width(2),
+            ))?
+            .label("the edge (front plane beyond it)")
+            .legend(|(x, y)| {
+                EmptyElement::at((x, y))
+                    + PathElement::new([(0, 0), (7, 0)], BLACK.stroke_width(2))
+                    + PathElement::new([(12, 0), (20, 0)], BLACK.stroke_width(2))
+            });
+        for (i, (t, b)) in self.bodies.iter().enumerate() {
+            let c = self.colour(i);
+            chart
+                .draw_series(LineSeries::new(
+                    b.iter().map(|p| (p.x, p.y)),
+                    c.stroke_width(3),
+                ))?
+                .label(format!("t = {t:.0} s"))
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(3)));
+            chart.draw_series(
+                b.iter()
+                    .step_by(2)
+                    .skip(1)
+                    .map(|p| Circle::new((p.x, p.y), 3, c.filled())),
+            )?;
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerRight)
+            .border_style(BLACK)
+            .background_style(WHITE.mix(0.85))
+            .draw()?;
+        Ok(())
+    }
+
+    /// The side view: distance along the edge's normal and z, over the
+    /// terrain's profile under the robot's middle.
+    fn draw_side(
+        &self,
+        area: &Area<'_>,
+        g: &Geometry,
+        front: &FrontPlane<f64>,
+        (pw, ph): (f64, f64),
+    ) -> Res {
+        let o = front.origin;
+        let (s_lo, s_hi) = self.bound(|p| self.along(p), 0.0);
+        let (z_lo, z_hi) = self.bound(|p| p.z, 0.0);
+        let z_lo = z_lo.min(o.z).min(0.0) - g.wheel_radius;
+        let z_hi = z_hi.max(o.z).max(0.0);
+        let ((s0, s1), (z0, z1)) = true_scale((s_lo, z_lo), (s_hi, z_hi), 0.05, pw, ph);
+        let mut chart = ChartBuilder::on(area)
+            .margin(VIEW_MARGIN)
+            .x_label_area_size(VIEW_X_LABELS)
+            .y_label_area_size(VIEW_Y_LABELS)
+            .build_cartesian_2d(s0..s1, z0..z1)?;
+        chart
+            .configure_mesh()
+            .x_desc("distance along the edge's normal from the edge [m] (front plane: > 0)")
+            .y_desc("z [m]")
+            .x_label_formatter(&|v| tick_label(*v, s1 - s0))
+            .y_label_formatter(&|v| tick_label(*v, z1 - z0))
+            .light_line_style(BLACK.mix(0.05))
+            .draw()?;
+        let (c_lo, c_hi) = self.bound(|p| self.across(p), 0.0);
+        let lateral = 0.5 * (c_lo + c_hi);
+        let [nx, ny] = self.normal;
+        let ground = |s: f64| {
+            let (x, y) = (o.x + nx * s - ny * lateral, o.y + ny * s + nx * lateral);
+            if s >= 0.0 {
+                front.height_above(x, y)
+            } else {
+                0.0
+            }
+        };
+        let profile = [(s0, 0.0), (0.0, 0.0), (0.0, ground(0.0)), (s1, ground(s1))];
+        let grey = BLACK.mix(0.6);
+        chart
+            .draw_series(LineSeries::new(profile, grey.stroke_width(2)))?
+            .label("terrain under the robot's middle")
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], grey.stroke_width(2)));
+        for (i, (_, b)) in self.bodies.iter().enumerate() {
+            let c = self.colour(i);
+            chart.draw_series(LineSeries::new(
+                b.iter().map(|p| (self.along(p), p.z)),
+                c.stroke_width(3),
+            ))?;
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .border_style(BLACK)
+            .background_style(WHITE.mix(0.85))
+            .draw()?;
+        Ok(())
+    }
+}
+
 /// Every plot of a run into `dir`, each drawn under a temporary name and
 /// renamed when complete.
-pub fn all(dir: &Path, g: &Geometry, front: &FrontPlane<f64>, rows: &[Row]) -> Res {
+pub fn all(
+    dir: &Path,
+    g: &Geometry,
+    front: &FrontPlane<f64>,
+    rows: &[Row],
+    bars: &super::verdict::Bars,
+) -> Res {
     let atomic = |name: &str, draw: &dyn Fn(&Path) -> Res| -> Res {
         let tmp = dir.join(format!("{name}.partial"));
         draw(&tmp)?;
@@ -435,6 +563,13 @@ pub fn all(dir: &Path, g: &Geometry, front: &FrontPlane<f64>, rows: &[Row]) -> R
     atomic("connection.svg", &|p| connection(p, rows))?;
     atomic("errors.svg", &|p| errors(p, rows))?;
     atomic("motion.svg", &|p| motion(p, g, front, rows, 7))?;
+    atomic("joints.svg", &|p| super::plot_judged::joints(p, g, rows))?;
+    atomic("support.svg", &|p| {
+        super::plot_judged::support(p, g, rows, bars.support_margin)
+    })?;
+    atomic("clearance.svg", &|p| {
+        super::plot_judged::clearance(p, g, front, rows, bars.clearance)
+    })?;
     Ok(())
 }
 
@@ -501,6 +636,7 @@ pub fn fault_table(path: &Path, bars: &[FaultBar]) -> Res {
 const ESTIMATE: Labels = Labels {
     target: "reported 1 sigma (latest)",
     measured: "error of the estimate in use",
+    robust: true,
 };
 
 /// The terrain estimate against time: the error of the terrain the
@@ -565,7 +701,14 @@ mod tests {
         let dir =
             std::env::temp_dir().join(format!("snakecross-plot-empty-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        all(&dir, &g, &front, &[]).unwrap();
+        all(
+            &dir,
+            &g,
+            &front,
+            &[],
+            &crate::sim::verdict::Bars::kinematic(),
+        )
+        .unwrap();
         assert!(dir.join("motion.svg").is_file());
         std::fs::remove_dir_all(&dir).ok();
     }

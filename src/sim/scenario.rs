@@ -1,7 +1,8 @@
 //! Scenario files (TOML): the controller's part (robot, `[terrain]`,
 //! `[controller]`: [`Setup`]) and the simulation's (duration, output,
 //! `[initial]` pose, `[simulation]` settings, optional `[faults]`). Every
-//! field is required except `initial.psi` or `initial.shape` (default: lying
+//! field is required except `output` (default `out/NAME`), `initial.psi` or
+//! `initial.shape` (default: lying
 //! along the approach's wave behind the head), the `[faults]` table and the
 //! fields marked optional in `scenarios/condition1.toml`.
 
@@ -24,7 +25,9 @@ use std::path::{Path, PathBuf};
 struct ScenarioFile {
     robot: String,
     duration: f64,
-    output: String,
+    /// Where `run` writes (default `out/NAME`, NAME the file's stem).
+    #[serde(default)]
+    output: Option<String>,
     terrain: Terrain,
     initial: InitialFile,
     controller: Params,
@@ -181,11 +184,13 @@ impl Scenario {
             .and_then(|s| s.to_str())
             .unwrap_or("scenario")
             .to_string();
+        let output = raw.output.unwrap_or_else(|| format!("out/{name}"));
+        let output = crate::setup::resolve(root, &output);
         Ok(Scenario {
             name,
             setup,
             duration: raw.duration,
-            output: PathBuf::from(raw.output),
+            output,
             initial,
             simulation: raw.simulation,
             faults: raw.faults,

@@ -199,13 +199,13 @@ impl Family {
                 "the family has no run: give `runs` and `[draw]`, or `[[terrain]]` tables".into(),
             ));
         }
-        let scenario_file = root.join(&raw.scenario);
+        let scenario_file = crate::setup::resolve(root, &raw.scenario);
         let (_, scenario_text) = read_text(&scenario_file)?;
         let family = Family {
             file: file.clone(),
             scenario_file,
             scenario_text,
-            output: PathBuf::from(raw.output),
+            output: crate::setup::resolve(root, &raw.output),
             pass_rate: raw.pass_rate,
             cases,
         };
