@@ -248,7 +248,10 @@ fn every_subcommand_and_script_answers_help_and_refuses_an_unknown_flag() {
         };
         let help = with("--help");
         assert_eq!(help.status.code(), Some(0), "{program} {prefix:?} --help");
-        assert!(!help.stdout.is_empty(), "{program} {prefix:?} --help printed nothing");
+        assert!(
+            !help.stdout.is_empty(),
+            "{program} {prefix:?} --help printed nothing"
+        );
         let bogus = with("--bogus");
         assert_eq!(bogus.status.code(), Some(2), "{program} {prefix:?} --bogus");
         assert!(!String::from_utf8_lossy(&bogus.stderr).contains("panicked"));
