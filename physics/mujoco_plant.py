@@ -18,6 +18,7 @@ describe`). The figures a physics model needs beyond them are options
 """
 
 import argparse
+import copy
 import dataclasses
 import json
 import math
@@ -54,6 +55,57 @@ class PhysicalDefaults:
     settle_time: float = 1.0  # the robot settles on its wheels, servos holding, before t = 0 [s]
     block_length: float = 5.0  # the step's top, beyond the edge [m]
     load_threshold: float = 0.05  # a wheel pressing harder than this is loaded [N]
+    contact_time: float = 0.02  # contact softness: MuJoCo's solref time constant [s] (its default)
+    contact_damping_ratio: float = 1.0  # solref damping ratio (MuJoCo's default)
+    wheel_cylinder: float = 0.0  # 1: each wheel a cylinder of tread_width; 0: a sphere (point contact)
+    tread_width: float = 0.01  # a cylinder wheel's width [m] (the "rounded narrow tread")
+
+
+# The ranges a plausible build of the reference robot is drawn from, per
+# run, with the run's build seed (docs/physics.md, "Plausible builds"):
+# (low, high) uniform; the servo's damping scales with the square root of
+# its stiffness (3 N m s/rad at 400 N m/rad); each link's and each wheel's
+# mass is drawn on its own, within 20 % of the robot file's; the wheel is a
+# sphere or a cylinder, even odds. The controller keeps its model at the
+# nominal figures.
+ENSEMBLE = {
+    "servo_stiffness": (100.0, 1000.0),
+    "servo_torque": (3.0, 10.0),
+    "wheel_friction": (0.6, 1.2),
+    "housing_friction": (0.3, 0.7),
+    "contact_time": (0.004, 0.020),
+    "mass_scale": (0.8, 1.2),
+    "wheel_track": (0.070, 0.090),
+}
+
+
+def draw_build(seed, geometry):
+    """A plausible build from ENSEMBLE drawn with `seed`: the physical figures
+    (PhysicalDefaults fields) and the body's (the robot file's masses and
+    track as the plant builds them), as two dicts."""
+    rng = np.random.default_rng(seed)
+
+    def uniform(name):
+        low, high = ENSEMBLE[name]
+        return float(rng.uniform(low, high))
+
+    kp = uniform("servo_stiffness")
+    figures = {
+        "servo_stiffness": kp,
+        "servo_damping": 3.0 * math.sqrt(kp / 400.0),
+        "servo_torque": uniform("servo_torque"),
+        "wheel_friction": uniform("wheel_friction"),
+        "housing_friction": uniform("housing_friction"),
+        "contact_time": uniform("contact_time"),
+        "wheel_cylinder": float(rng.random() < 0.5),
+    }
+    n = geometry["wheels"]
+    body = {
+        "link_masses": [m * uniform("mass_scale") for m in geometry["link_masses"]],
+        "wheel_masses": [geometry["wheel_mass"] * uniform("mass_scale") for _ in range(2 * n)],
+        "wheel_track": uniform("wheel_track"),
+    }
+    return figures, body
 
 
 # The repository this script belongs to: its snakecross binary is found
@@ -159,12 +211,20 @@ def link_xml(g, phys, j, inner):
     if j % 2 == 0:
         k = j // 2
         half = g["wheel_track"] / 2
-        for side, y in (("l", -half), ("r", half)):
+        masses = g.get("wheel_masses") or [g["wheel_mass"]] * (2 * n)
+        r_w = g["wheel_radius"]
+        # a cylinder's axis is its local z: turned onto the axle (y)
+        shape = (
+            f'type="cylinder" size="{r_w} {phys.tread_width / 2}" quat="0.7071067811865476 0.7071067811865476 0 0"'
+            if phys.wheel_cylinder >= 0.5
+            else f'type="sphere" size="{r_w}"'
+        )
+        for i, (side, y) in enumerate((("l", -half), ("r", half))):
             xml.append(
                 f'<body name="wheel{k}{side}" pos="{length} {y} 0">'
                 f'<joint name="spin{k}{side}" type="hinge" axis="0 1 0" damping="{phys.wheel_drag}"/>'
-                f'<geom name="wheel{k}{side}" type="sphere" size="{g["wheel_radius"]}" '
-                f'mass="{g["wheel_mass"]}" class="wheel"/></body>'
+                f'<geom name="wheel{k}{side}" {shape} '
+                f'mass="{masses[2 * (k - 1) + i]}" class="wheel"/></body>'
             )
     if j < 2 * n:
         axis = "0 0 1" if j % 2 == 1 else "0 1 0"
@@ -205,13 +265,14 @@ def actuators_xml(g, phys):
 
 def build_mjcf(desc, phys):
     g = desc["geometry"]
+    solref = f"{phys.contact_time} {phys.contact_damping_ratio}"
     return f"""<mujoco model="snakecross {desc['name']}">
   <compiler angle="radian" autolimits="true"/>
   <option timestep="{phys.timestep}" gravity="0 0 {-phys.gravity}" integrator="implicitfast" cone="elliptic"/>
   <default>
-    <default class="terrain"><geom group="2" contype="0" conaffinity="1" condim="3" friction="1 0 0"/></default>
-    <default class="wheel"><geom contype="1" conaffinity="0" condim="3" friction="{phys.wheel_friction} 0 0"/></default>
-    <default class="housing"><geom contype="1" conaffinity="0" condim="3" mass="0" friction="{phys.housing_friction} 0 0" rgba="0.6 0.6 0.7 1"/></default>
+    <default class="terrain"><geom group="2" contype="0" conaffinity="1" condim="3" friction="1 0 0" solref="{solref}"/></default>
+    <default class="wheel"><geom contype="1" conaffinity="0" condim="3" friction="{phys.wheel_friction} 0 0" solref="{solref}"/></default>
+    <default class="housing"><geom contype="1" conaffinity="0" condim="3" mass="0" friction="{phys.housing_friction} 0 0" rgba="0.6 0.6 0.7 1" solref="{solref}"/></default>
   </default>
   <worldbody>
     <light pos="0 0 3" dir="0 0 -1"/>
@@ -430,6 +491,17 @@ def seen_frame(seen):
 
 def run(args):
     phys = PhysicalDefaults()
+    desc = describe(args.snakecross, args.scenario)
+    # the plant's body: the robot file's, or a drawn build's (the controller
+    # keeps the robot file's in either case)
+    body_desc = copy.deepcopy(desc)
+    build = None
+    if args.build_seed is not None:
+        figures, body = draw_build(args.build_seed, desc["geometry"])
+        for name, value in figures.items():
+            setattr(phys, name, value)
+        body_desc["geometry"].update(body)
+        build = {"build_seed": args.build_seed, **figures, **body}
     for item in args.set:
         name, _, value = item.partition("=")
         try:
@@ -439,14 +511,18 @@ def run(args):
         if not hasattr(phys, name):
             sys.exit(f"--set {item}: no physical figure `{name}`; the figures: {physical_figures_help()}")
         setattr(phys, name, number)
-    desc = describe(args.snakecross, args.scenario)
     duration = args.duration if args.duration is not None else desc["duration"]
     out = args.out or os.path.join("out", "physics", desc["name"])
     os.makedirs(out, exist_ok=True)
-    plant = Plant(desc, phys)
+    with open(os.path.join(out, "build.json"), "w") as f:
+        json.dump(build or {"build_seed": None, **dataclasses.asdict(phys)}, f, indent=2)
+    if build is not None:
+        print(f"build {args.build_seed}: " + ", ".join(
+            f"{k} {v:.4g}" for k, v in build.items() if isinstance(v, float)), file=sys.stderr)
+    plant = Plant(body_desc, phys)
     if args.mjcf:
         with open(os.path.join(out, "model.xml"), "w") as f:
-            f.write(build_mjcf(desc, phys))
+            f.write(build_mjcf(body_desc, phys))
     plant.advance(np.zeros(len(plant.joint_q)), phys.settle_time)
     controller = SnakeController(args.scenario, args.snakecross)
     sensors = Sensors(desc["faults"])
@@ -530,6 +606,14 @@ def main():
         metavar="NAME=VALUE",
         help="change a physical figure from its default (repeatable); the figures and their "
         "defaults (SI units): " + physical_figures_help(),
+    )
+    ap.add_argument(
+        "--build-seed",
+        type=int,
+        metavar="SEED",
+        help="draw a plausible build of the robot with this seed (servo stiffness and torque, "
+        "friction, contact softness, every link's and wheel's mass, the track, the wheel's shape; "
+        "ENSEMBLE gives the ranges) instead of the reference figures; written to build.json",
     )
     ap.add_argument("--mjcf", action="store_true", help="also write the model as model.xml")
     ap.add_argument(

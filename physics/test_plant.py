@@ -61,6 +61,42 @@ class AtRest(unittest.TestCase):
         self.assertAlmostEqual(com[1], 0.0, delta=0.001)
 
 
+class DrawnBuild(unittest.TestCase):
+    """A build drawn for the ensemble: within PHYSICAL.md's ranges, the same
+    for the same seed, and a body whose wheels carry its whole (drawn)
+    weight at rest, whatever their shape."""
+
+    def test_a_build_is_drawn_within_its_ranges_and_repeats_with_its_seed(self):
+        g = lying_straight_away_from_the_step()["geometry"]
+        for seed in range(20):
+            figures, body = mp.draw_build(seed, g)
+            self.assertEqual((figures, body), mp.draw_build(seed, g))
+            for name in ["servo_stiffness", "servo_torque", "wheel_friction", "housing_friction", "contact_time"]:
+                low, high = mp.ENSEMBLE[name]
+                self.assertTrue(low <= figures[name] <= high, (seed, name, figures[name]))
+            self.assertAlmostEqual(figures["servo_damping"], 3.0 * (figures["servo_stiffness"] / 400.0) ** 0.5)
+            self.assertTrue(all(0.8 * m <= d <= 1.2 * m for m, d in zip(g["link_masses"], body["link_masses"])))
+            self.assertTrue(all(0.8 * g["wheel_mass"] <= d <= 1.2 * g["wheel_mass"] for d in body["wheel_masses"]))
+            self.assertTrue(0.070 <= body["wheel_track"] <= 0.090)
+        shapes = {mp.draw_build(seed, g)[0]["wheel_cylinder"] for seed in range(20)}
+        self.assertEqual(shapes, {0.0, 1.0})
+
+    def test_a_drawn_body_rests_its_whole_weight_on_its_wheels(self):
+        import copy
+
+        desc = lying_straight_away_from_the_step()
+        for seed in range(4):
+            figures, body = mp.draw_build(seed, desc["geometry"])
+            phys = mp.PhysicalDefaults(**figures)
+            drawn = copy.deepcopy(desc)
+            drawn["geometry"].update(body)
+            plant = mp.Plant(drawn, phys)
+            state = plant.advance(np.zeros(len(plant.joint_q)), 1.0)
+            mass = sum(body["link_masses"]) + sum(body["wheel_masses"])
+            self.assertAlmostEqual(sum(state["loads"]) / (mass * 9.81), 1.0, delta=0.005, msg=f"build {seed}")
+            self.assertEqual(state["housing_contacts"], [], f"build {seed}")
+
+
 class Cantilever(unittest.TestCase):
     """Lifting the front of a straight robot by its pitch joints moves the
     load onto the wheels behind: the first loaded pair carries what hangs."""
@@ -252,6 +288,12 @@ class CommandLine(unittest.TestCase):
             self.assertIn(option, text)
         unknown = self.plant("scenarios/condition1.toml", "--bogus", cwd=os.getcwd())
         self.assertEqual(unknown.returncode, 2)
+        ensemble = os.path.join(os.path.dirname(self.SCRIPT), "ensemble.py")
+        import subprocess
+
+        for args, code in [(["--help"], 0), (["scenarios/condition1.toml", "--bogus"], 2)]:
+            done = subprocess.run([sys.executable, ensemble, *args], capture_output=True, text=True)
+            self.assertEqual(done.returncode, code, (args, done.stderr))
 
 
 

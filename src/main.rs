@@ -84,6 +84,10 @@ enum Command {
         /// only the missing runs are run)
         #[arg(long)]
         restart: bool,
+        /// Write every run's scenario file (OUT/runNNN.toml) and run nothing:
+        /// the family for another plant (physics/ensemble.py --family)
+        #[arg(long, conflicts_with = "only")]
+        write_scenarios: bool,
     },
     /// Time a robot's generated kinematics against run-time num-dual and finite differences.
     Bench {
@@ -197,6 +201,7 @@ fn run(cli: Cli) -> Result<()> {
             only,
             jobs,
             restart,
+            write_scenarios,
         }) => commands::sweep::run(
             &root_of(&family),
             &family,
@@ -205,6 +210,7 @@ fn run(cli: Cli) -> Result<()> {
                 only,
                 jobs,
                 restart,
+                write_scenarios,
             },
         ),
         Some(Command::Run {

@@ -213,3 +213,28 @@ fn the_seven_wheel_robot_runs_on_the_paper_robots_controller_table() {
     assert!(paper.get("step_down").is_some());
     assert_eq!(paper, n7);
 }
+
+/// `sweep --write-scenarios` writes every run's scenario file and runs
+/// nothing: each file is a scenario with the run's terrain.
+#[test]
+fn write_scenarios_writes_each_runs_scenario_file_and_runs_nothing() {
+    let out = std::env::temp_dir().join(format!("snakecross-sweep-write-{}", std::process::id()));
+    let o = Command::new(env!("CARGO_BIN_EXE_snakecross"))
+        .args(["sweep", "families/ci.toml", "--write-scenarios", "--out"])
+        .arg(&out)
+        .current_dir(root())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let family = Family::from_file(&root().join("families/ci.toml"), &root()).unwrap();
+    for (i, case) in family.cases.iter().enumerate() {
+        let file = out.join(format!("run{:03}.toml", i + 1));
+        let sc = snakecross::sim::scenario::Scenario::from_file(&file, &root()).unwrap();
+        assert_eq!(
+            sc.setup.terrain,
+            family.scenario(i, case, &root()).unwrap().setup.terrain
+        );
+    }
+    assert!(!out.join("sweep.csv").exists() && !out.join("sweep.csv.partial").exists());
+    std::fs::remove_dir_all(&out).ok();
+}

@@ -16,6 +16,7 @@ pub struct Options {
     pub only: Option<usize>,
     pub jobs: Option<usize>,
     pub restart: bool,
+    pub write_scenarios: bool,
 }
 
 pub fn run(root: &Path, family: &Path, options: Options) -> Result<()> {
@@ -23,6 +24,9 @@ pub fn run(root: &Path, family: &Path, options: Options) -> Result<()> {
     let output = options.out.unwrap_or_else(|| family.output.clone());
     if let Some(k) = options.only {
         return only(root, &family, &output, k);
+    }
+    if options.write_scenarios {
+        return write_scenarios(&family, &output);
     }
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(n) = options.jobs {
@@ -188,11 +192,36 @@ fn only(root: &Path, family: &Family, output: &Path, k: usize) -> Result<()> {
     };
     let mut sc = family.scenario(k - 1, case, root)?;
     sc.output = output.join(&sc.name);
+    let file = write_scenario(family, output, k)?;
+    println!("run {k} of family {}: {}", family.file, case.describe());
+    println!("its scenario file: {}", file.display());
+    super::run::run_scenario(&sc, false)
+}
+
+/// `--write-scenarios`: every run's scenario file into `output`, nothing run
+/// (for another plant: `physics/ensemble.py --family`).
+pub fn write_scenarios(family: &Family, output: &Path) -> Result<()> {
+    for k in 1..=family.cases.len() {
+        write_scenario(family, output, k)?;
+    }
+    println!(
+        "{} scenario files of family {} in {}",
+        family.cases.len(),
+        family.file,
+        output.display()
+    );
+    Ok(())
+}
+
+/// Run `k`'s scenario file, `OUTPUT/runNNN.toml`, with a header saying
+/// what it is and how to run it.
+fn write_scenario(family: &Family, output: &Path, k: usize) -> Result<PathBuf> {
+    let case = &family.cases[k - 1];
     let (_, text) = family.scenario_text(k - 1, case)?;
     std::fs::create_dir_all(output)?;
-    let file = output.join(format!("{}.toml", sc.name));
+    let file = output.join(format!("run{k:03}.toml"));
     let header = format!(
-        "# Run {k} of {}: {}\n# Written by `snakecross sweep {} --only {k}`; run it with\n# `snakecross run {}` or `python3 physics/mujoco_plant.py {}`.\n\n",
+        "# Run {k} of {}: {}\n# Written by `snakecross sweep {}`; run it with\n# `snakecross run {}` or `python3 physics/mujoco_plant.py {}`.\n\n",
         family.file,
         case.describe(),
         family.file,
@@ -200,7 +229,5 @@ fn only(root: &Path, family: &Family, output: &Path, k: usize) -> Result<()> {
         file.display()
     );
     std::fs::write(&file, header + &text)?;
-    println!("run {k} of family {}: {}", family.file, case.describe());
-    println!("its scenario file: {}", file.display());
-    super::run::run_scenario(&sc, false)
+    Ok(file)
 }
