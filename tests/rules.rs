@@ -375,6 +375,50 @@ fn passing_run(name: &str, scenario: &str, terrain: &str) -> String {
     log
 }
 
+/// A 4.2 cm step down, rolled -0.113 rad, pitched -0.076 rad, its edge
+/// yawed -0.31 rad, met from 0.77 m with the sensor (run 64 of
+/// families/paper_sensed.toml, seed 1): the approach never reaches the
+/// edge, and without the limit watchdog the robot drives at the joint
+/// speed limit for the rest of the run (over 100 s without a break). With
+/// it the robot is stopped 5 s into that stretch, every later command is
+/// zero, and the summary says when and why.
+#[test]
+fn the_limit_watchdog_stops_a_run_driving_at_its_limits() {
+    let terrain = "height = -0.0423\nroll = -0.1133\npitch = -0.0762\nedge_yaw = -0.3123\n\
+                   distance = 0.771\nheading = -0.1991\n";
+    let scenario = "scenarios/paper_any_sensed.toml";
+    let longest_bound = |log: &str| {
+        let mut lines = log.lines().filter(|l| !l.starts_with('#'));
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+        let (speed, angle) = (col("speed_limited"), col("angle_limited"));
+        let (mut best, mut now) = (0, 0);
+        for l in lines {
+            let cells: Vec<&str> = l.split(',').collect();
+            let bound = |c: usize| matches!(cells[c], "1" | "true");
+            now = if bound(speed) || bound(angle) {
+                now + 1
+            } else {
+                0
+            };
+            best = best.max(now);
+        }
+        best
+    };
+    let (_, summary, log) = judged_run("watchdog", scenario, terrain, None);
+    assert!(
+        summary.contains("the limit watchdog stopped the robot at t = "),
+        "{summary}"
+    );
+    assert!(flagged(&log, "rule_limit_watchdog") > 0);
+    // at dt = 0.05 s, 5 s is 100 cycles
+    assert!(longest_bound(&log) <= 101, "{}", longest_bound(&log));
+    let (_, summary, off) = judged_run("watchdog", scenario, terrain, Some("limit_watchdog"));
+    assert!(!summary.contains("limit watchdog"), "{summary}");
+    assert_eq!(flagged(&off, "rule_limit_watchdog"), 0);
+    assert!(longest_bound(&off) > 1000, "{}", longest_bound(&off));
+}
+
 /// The regression test of `rules` on one terrain: with every rule on the
 /// run passes and each rule's flag is set in some cycle; with any one of
 /// them off it misses a bar and that rule's flag is never set. Returns the

@@ -103,6 +103,8 @@ pub struct Controller<R, const N: usize, const NJ: usize, const MC: usize> {
     /// The head position and time of the last measurement acted on: the
     /// reference of the outlier check ([`Model::check_jump`]).
     last_head: Option<([f64; 3], f64)>,
+    /// The limit watchdog ([`rules::limit_watchdog`]).
+    watchdog: rules::limit_watchdog::Watchdog,
 }
 
 impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>
@@ -130,6 +132,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             feedback: HeadFeedback::default(),
             trend: MarginTrend::default(),
             last_head: None,
+            watchdog: Default::default(),
         })
     }
 
@@ -243,6 +246,16 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
                 .governed_margin
                 .filter(|_| p.rules.support_governor);
             cmd.status.rules.support_governor |= self.phase.govern(&p, margin, sideways);
+        }
+        if p.rules.limit_watchdog && !cmd.status.warming_up {
+            let bound = cmd.status.angle_limited || cmd.status.speed_limited;
+            if let Some(at) = self.watchdog.watch(m.t, bound) {
+                // the command given is zero: no limit bound it
+                cmd.psi_dot = [0.0; NJ];
+                (cmd.status.speed_limited, cmd.status.angle_limited) = (false, false);
+                cmd.status.halted = Some(at);
+                cmd.status.rules.limit_watchdog = true;
+            }
         }
         self.observer.commanded(cmd.psi_dot);
         Ok(cmd)

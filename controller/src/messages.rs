@@ -168,6 +168,10 @@ record! {
         /// plane, which keeps wheel 1 above it (the front tilt rule) \[rad\];
         /// 0 where none is needed.
         pub front_tilt: f64 => ["front_tilt_rad"],
+        /// When the limit watchdog stopped the robot \[s\]
+        /// ([`crate::rules::limit_watchdog`]): from then on every command is
+        /// zero; none while it runs.
+        pub halted: Option<f64> => ["halted_at_s"],
         /// Which of the rules this project adds to the paper's law acted
         /// this cycle ([`RulesActed`]; their switches are [`crate::params::Rules`]).
         pub rules: RulesActed => [
@@ -180,6 +184,7 @@ record! {
             "rule_front_tilt",
             "rule_rolled_edge",
             "rule_no_lift_while_hanging",
+            "rule_limit_watchdog",
         ],
     }
 }
@@ -188,9 +193,10 @@ record! {
     /// Which rules acted in one cycle: one flag a rule of
     /// `controller/src/rules/` (docs/deviations.md), named as its switch in
     /// [`crate::params::Rules`]. A rule acts where it changed the command
-    /// from what the paper's law alone would give at that point.
+    /// from what the paper's law alone would give at that point. A rule a
+    /// record does not name did not act (records of older versions read).
     #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-    #[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+    #[cfg_attr(feature = "serde", derive(Serialize, Deserialize), serde(default))]
     pub struct RulesActed {
         /// The landing row is a row of the straddle task.
         pub landing_row: bool => ["landing_row"],
@@ -212,6 +218,8 @@ record! {
         pub rolled_edge: bool => ["rolled_edge"],
         /// A rear-end transition was held back while the front hangs.
         pub no_lift_while_hanging: bool => ["no_lift_while_hanging"],
+        /// The limit watchdog has stopped the robot (every cycle from then on).
+        pub limit_watchdog: bool => ["limit_watchdog"],
     }
 }
 
@@ -254,6 +262,7 @@ impl Status {
             landing_in: None,
             governed_margin: None,
             front_tilt: 0.0,
+            halted: None,
             rules: RulesActed::default(),
         }
     }

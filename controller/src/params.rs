@@ -208,6 +208,9 @@ pub struct Rules {
     /// No rear-end transition while the front-end wheel hangs before the
     /// edge with three or more connection wheels (`rules::no_lift_while_hanging`).
     pub no_lift_while_hanging: bool,
+    /// The robot stopped once the joint limits have bound the command
+    /// without a break for 5 s (`rules::limit_watchdog`).
+    pub limit_watchdog: bool,
 }
 
 impl Rules {
@@ -222,6 +225,7 @@ impl Rules {
         front_tilt: true,
         rolled_edge: true,
         no_lift_while_hanging: true,
+        limit_watchdog: true,
     };
 
     /// Every rule off: the paper's law alone.
@@ -235,6 +239,7 @@ impl Rules {
         front_tilt: false,
         rolled_edge: false,
         no_lift_while_hanging: false,
+        limit_watchdog: false,
     };
 }
 

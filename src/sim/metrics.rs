@@ -102,6 +102,8 @@ pub struct Metrics {
     pub last_stretch: Option<LastStretch>,
     /// Time of the last logged cycle \[s\].
     pub t_end: f64,
+    /// When the limit watchdog stopped the robot \[s\], if it did.
+    pub halted_at: Option<f64>,
     /// When the controller entered the final phase on the front plane.
     pub reached_front_at: Option<f64>,
     /// At the last cycle, every wheel is over the front plane and within 2 mm of resting on it.
@@ -218,6 +220,7 @@ pub fn measure(g: &Geometry, front: &FrontPlane<f64>, rows: &[Row], settle_time:
         }
         stretch.add(row);
         m.t_end = row.t;
+        m.halted_at = m.halted_at.or(s.halted);
         if s.phase == Phase::OnFront && m.reached_front_at.is_none() {
             m.reached_front_at = Some(row.t);
         }
@@ -523,6 +526,12 @@ impl Metrics {
             }
             None => {
                 s += "reached the front plane: NO";
+                if let Some(t) = self.halted_at {
+                    s += &format!(
+                        "; the limit watchdog stopped the robot at t = {t:.1} s (the joint limits had bound every command for {:.0} s)",
+                        controller::rules::limit_watchdog::LIMIT_PATIENCE
+                    );
+                }
                 match &self.last_stretch {
                     Some(stretch) => s += &format!("; {}\n", stretch.text(self.t_end)),
                     None => s += "; no cycle was logged\n",

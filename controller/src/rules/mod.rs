@@ -23,6 +23,7 @@ pub(crate) mod front_tilt;
 pub(crate) mod head_floor;
 pub(crate) mod joint_guard;
 pub(crate) mod landing_row;
+pub mod limit_watchdog;
 pub(crate) mod no_lift_while_hanging;
 pub(crate) mod overhang_floor;
 pub(crate) mod rolled_edge;
