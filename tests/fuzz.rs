@@ -16,6 +16,8 @@
 //! file (default 150) and of protocol lines (ten times that), `FUZZ_SEED`
 //! the seed.
 
+mod common;
+
 use kinematics::Geometry;
 use snakecross::eval::StateFile;
 use snakecross::sim::faults::Noise;
@@ -349,16 +351,7 @@ fn hostile_protocol_lines_are_each_answered_and_change_nothing() {
             snakecross::protocol::serve_setup(&setup, input.as_slice(), &mut out).unwrap();
             tx.send(out).unwrap();
         });
-        let out = rx.recv().unwrap();
-        String::from_utf8(out)
-            .unwrap()
-            .lines()
-            .map(|l| {
-                let mut v: serde_json::Value = serde_json::from_str(l).unwrap();
-                v.as_object_mut().unwrap().remove("line");
-                v
-            })
-            .collect::<Vec<_>>()
+        common::replies_without_line_numbers(&rx.recv().unwrap())
     };
     let replies_alone = serve(alone);
     let replies_mixed = serve(mixed);

@@ -2,6 +2,8 @@
 //! terrains, the estimator on its scans, and the paper's conditions and the
 //! step down crossed from rest with no terrain given.
 
+mod common;
+
 use controller::{Phase, Terrain};
 use estimator::Seen;
 use kinematics::frames::{FrontPlane, rot_z};
@@ -681,15 +683,7 @@ fn a_refused_protocol_line_changes_nothing() {
     let serve = |input: &str| {
         let mut output = Vec::new();
         snakecross::protocol::serve_setup(&sc.setup, input.as_bytes(), &mut output).unwrap();
-        String::from_utf8(output)
-            .unwrap()
-            .lines()
-            .map(|l| {
-                let mut v: serde_json::Value = serde_json::from_str(l).unwrap();
-                v.as_object_mut().unwrap().remove("line");
-                v
-            })
-            .collect::<Vec<_>>()
+        common::replies_without_line_numbers(&output)
     };
     let alone = serve(&valid);
     let with_refused = serve(&interleaved);

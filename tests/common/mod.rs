@@ -57,3 +57,18 @@ pub fn random_state<const NJ: usize>(rng: &mut Rng, g: &Geometry) -> State<NJ> {
 pub fn scaled_error(got: f64, want: f64) -> f64 {
     (got - want).abs() / want.abs().max(1.0)
 }
+
+/// The replies `serve` wrote, one JSON object a line, each without its
+/// `line` number (so replies of two sessions with other lines between can
+/// be compared).
+pub fn replies_without_line_numbers(output: &[u8]) -> Vec<serde_json::Value> {
+    String::from_utf8(output.to_vec())
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let mut v: serde_json::Value = serde_json::from_str(l).unwrap();
+            v.as_object_mut().unwrap().remove("line");
+            v
+        })
+        .collect()
+}
