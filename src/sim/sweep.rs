@@ -101,6 +101,8 @@ pub struct Family {
     pub output: PathBuf,
     pub pass_rate: f64,
     pub cases: Vec<Case>,
+    /// The scenario has a range sensor (its table then has the estimate's columns).
+    sensed: bool,
 }
 
 fn draw(r: &Ranges, noise: &mut Noise) -> Case {
@@ -201,19 +203,20 @@ impl Family {
         }
         let scenario_file = crate::setup::resolve(root, &raw.scenario);
         let (_, scenario_text) = read_text(&scenario_file)?;
-        let family = Family {
+        let mut family = Family {
             file: file.clone(),
             scenario_file,
             scenario_text,
             output: crate::setup::resolve(root, &raw.output),
             pass_rate: raw.pass_rate,
             cases,
+            sensed: false,
         };
         // every case must make a valid scenario before anything runs; a
         // refusal names the family's key that made the case
         let listed = raw.terrain.len();
         for (i, c) in family.cases.iter().enumerate() {
-            family.scenario(i, c, root).map_err(|e| {
+            let sc = family.scenario(i, c, root).map_err(|e| {
                 let key = if i < listed {
                     format!("terrain[{}]", i + 1)
                 } else {
@@ -237,6 +240,7 @@ impl Family {
                     ),
                 )
             })?;
+            family.sensed = sc.setup.sensor.is_some();
         }
         Ok(family)
     }
@@ -253,9 +257,7 @@ impl Family {
     /// Whether the family's scenario has a range sensor (its table then has
     /// the estimate's columns).
     pub fn sensed(&self) -> bool {
-        self.scenario_text
-            .lines()
-            .any(|l| l.trim_start().starts_with("[sensor]"))
+        self.sensed
     }
 
     /// The scenario file of run `index + 1` (`case`), as TOML, and the label
@@ -476,30 +478,12 @@ pub fn row(run: usize, o: &Outcome, sensed: bool) -> String {
     s
 }
 
-/// The fields of a table row: the quoted `ended` kept whole.
-fn split_row(line: &str) -> Vec<&str> {
-    let mut cells = Vec::new();
-    let (mut start, mut quoted) = (0, false);
-    for (i, ch) in line.char_indices() {
-        match ch {
-            '"' => quoted = !quoted,
-            ',' if !quoted => {
-                cells.push(&line[start..i]);
-                start = i + 1;
-            }
-            _ => {}
-        }
-    }
-    cells.push(&line[start..]);
-    cells
-}
-
 impl Outcome {
     /// The outcome a table row records, for the run of `case`: the figures
     /// the summary and the picture use, as the row rounds them (a resumed
     /// sweep's earlier runs). `None` for a row this table did not write.
     pub fn from_row(line: &str, case: Case, sensed: bool) -> Option<(usize, Outcome)> {
-        let cells = split_row(line);
+        let cells = super::result::split_csv(line);
         if cells.len() != 20 + if sensed { 8 } else { 0 } {
             return None;
         }
@@ -532,7 +516,7 @@ impl Outcome {
             };
             (part(20), part(24).unwrap_or_default())
         });
-        let ended = cells[19].trim_matches('"').to_string();
+        let ended = cells[19].clone();
         Some((
             count(0)?,
             Outcome {
@@ -712,6 +696,7 @@ mod tests {
             output: PathBuf::from("unused"),
             pass_rate: 1.0,
             cases: vec![],
+            sensed: false,
         };
         let case = Case {
             height: -0.05,
