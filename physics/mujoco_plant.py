@@ -2,9 +2,10 @@
 """A physics plant for snakecross: the robot of a scenario in MuJoCo.
 
 The robot has rigid links with mass, passive wheels with friction and
-position servos; the terrain is solid. The controller is the project's own,
-driven over its line protocol (`snakecross serve SCENARIO`), exactly as a
-real robot or another simulator would drive it. Every cycle is recorded as
+position servos; the terrain is solid. The controller is the project's own:
+in this process through the Python package (`pip install ./python`), or
+over its line protocol (`snakecross serve SCENARIO`) as a real robot or
+another simulator would drive it; both answer alike bit for bit. Every cycle is recorded as
 one JSON line; `snakecross report` turns the record into the same log,
 summary and plots as the kinematic simulation.
 
@@ -224,7 +225,9 @@ def link_xml(g, phys, j, inner):
                 f'<body name="wheel{k}{side}" pos="{length} {y} 0">'
                 f'<joint name="spin{k}{side}" type="hinge" axis="0 1 0" damping="{phys.wheel_drag}"/>'
                 f'<geom name="wheel{k}{side}" {shape} '
-                f'mass="{masses[2 * (k - 1) + i]}" class="wheel"/></body>'
+                f'mass="{masses[2 * (k - 1) + i]}" class="wheel"/>'
+                # at the wheel's centre, in its frame: the skid's velocimeter
+                f'<site name="wheel{k}{side}"/></body>'
             )
     if j < 2 * n:
         axis = "0 0 1" if j % 2 == 1 else "0 1 0"
@@ -263,6 +266,16 @@ def actuators_xml(g, phys):
     )
 
 
+def sensors_xml(g):
+    """Each wheel's velocity at its centre in its own frame (y: along the
+    axle), computed by MuJoCo in each step: the skid's measure."""
+    return "\n".join(
+        f'<velocimeter name="skid{k}{s}" site="wheel{k}{s}"/>'
+        for k in range(1, g["wheels"] + 1)
+        for s in "lr"
+    )
+
+
 def build_mjcf(desc, phys):
     g = desc["geometry"]
     solref = f"{phys.contact_time} {phys.contact_damping_ratio}"
@@ -282,6 +295,9 @@ def build_mjcf(desc, phys):
   <actuator>
     {actuators_xml(g, phys)}
   </actuator>
+  <sensor>
+    {sensors_xml(g)}
+  </sensor>
 </mujoco>"""
 
 
@@ -295,7 +311,7 @@ class Plant:
         self.data = mujoco.MjData(self.model)
         n, nj = self.g["wheels"], 2 * self.g["wheels"] - 1
         m = self.model
-        self.joint_q = [m.jnt_qposadr[m.joint(f"psi{j}").id] for j in range(1, nj + 1)]
+        self.joint_q = np.array([m.jnt_qposadr[m.joint(f"psi{j}").id] for j in range(1, nj + 1)])
         self.joint_v = [m.jnt_dofadr[m.joint(f"psi{j}").id] for j in range(1, nj + 1)]
         self.head = m.body("link1").id
         # wheel geoms: index 2(k-1) + side, k = 1..n, side 0 = left
@@ -309,6 +325,17 @@ class Plant:
         ]
         self.housings = {m.geom(f"housing{j}").id: j for j in range(1, 2 * n + 1)}
         self.terrain = {m.geom("ground").id, m.geom("step").id}
+        # the same maps over pairs of geoms (a contact's two, either order),
+        # for whole contact lists at once: the wheel pressing on the terrain
+        # (-1: none), the housing touching it (0: none)
+        self.wheel_of_pair = np.full((m.ngeom, m.ngeom), -1)
+        self.housing_of_pair = np.zeros((m.ngeom, m.ngeom), dtype=int)
+        for ground in self.terrain:
+            for geom, wheel in self.wheel_geoms.items():
+                self.wheel_of_pair[ground, geom] = self.wheel_of_pair[geom, ground] = wheel
+            for geom, j in self.housings.items():
+                self.housing_of_pair[ground, geom] = self.housing_of_pair[geom, ground] = j
+        self.wheel_body_ids = np.array(self.wheel_bodies)
         self.target = np.array(desc["initial"]["psi"], dtype=float)
         self.rate = np.zeros(nj)
         for j, q in enumerate(self.target):
@@ -340,29 +367,32 @@ class Plant:
             "psi": [float(d.qpos[a]) for a in self.joint_q],
         }
 
-    def contacts(self, loads, housing):
-        """Add each wheel's normal force to `loads`; mark housings touching the terrain."""
-        d, m = self.data, self.model
-        for i in range(d.ncon):
-            c = d.contact[i]
-            pair = (c.geom1, c.geom2)
-            other = pair[1] if pair[0] in self.terrain else pair[0]
-            if pair[0] not in self.terrain and pair[1] not in self.terrain:
-                continue
-            mujoco.mj_contactForce(m, d, i, self.force)
-            if other in self.wheel_geoms:
-                loads[self.wheel_geoms[other]] += self.force[0]
-            elif other in self.housings:
-                housing.add(self.housings[other])
-
-    def lateral_speed(self, wheel):
-        """Speed of a wheel's centre along its axle [m/s]."""
+    def contacts(self, housing):
+        """Each wheel's normal force [N] on the terrain now (the wheels'
+        order, left then right of each pair); marks housings touching the
+        terrain in `housing`. The normal force is the contact's first
+        constraint force: the cone is elliptic, as mj_contactForce reads it."""
         d = self.data
-        body = self.wheel_bodies[wheel]
-        vel = np.zeros(6)
-        mujoco.mj_objectVelocity(self.model, d, mujoco.mjtObj.mjOBJ_BODY, body, vel, 0)
-        axle = d.xmat[body].reshape(3, 3)[:, 1]
-        return abs(float(np.dot(vel[3:], axle)))
+        n, nw = d.ncon, len(self.wheel_bodies)
+        if n == 0:
+            return np.zeros(nw)
+        c = d.contact
+        geoms, address = c.geom[:n], c.efc_address[:n]
+        first, second = geoms[:, 0], geoms[:, 1]
+        wheel = self.wheel_of_pair[first, second]
+        pressing = (wheel >= 0) & (address >= 0)
+        # summed per wheel in MuJoCo's contact order, one after the other
+        loads = np.bincount(wheel[pressing], weights=d.efc_force[address[pressing]], minlength=nw)
+        touching = self.housing_of_pair[first, second]
+        if touching.any():
+            for j in touching[(touching > 0) & (address >= 0)]:
+                housing.add(int(j))
+        return loads
+
+    def lateral_speeds(self, wheels):
+        """Speed of each wheel's centre along its axle [m/s]: the y component
+        of its velocimeter (the sensors are the wheels' in their order)."""
+        return np.abs(self.data.sensordata[3 * wheels + 1])
 
     def advance(self, rates, duration):
         """Hold the commanded rates for `duration`: the servo targets ramp at
@@ -376,20 +406,28 @@ class Plant:
         loads, samples, housing, skid = np.zeros(nw), 0, set(), 0.0
         stop = lim + phys.joint_stop_margin - 1e-3
         joint_stop = False
-        for s in range(steps):
-            self.target = np.clip(self.target + self.rate * phys.timestep, -lim, lim)
-            moving = np.where(np.abs(self.target) < lim, self.rate, 0.0)
-            self.data.ctrl[:] = kp * self.target + kd * moving
-            mujoco.mj_step(self.model, self.data)
+        # every physics step's servo target: the last plus rate * timestep,
+        # clamped at psi_lim (a ramp at constant rate, so clamping the sum
+        # once gives each step's clamp)
+        ramp = np.empty((steps, len(self.rate)))
+        ramp[:] = self.rate * phys.timestep
+        ramp[0] += self.target
+        targets = np.clip(np.cumsum(ramp, axis=0), -lim, lim)
+        moving = np.where(np.abs(targets) < lim, self.rate, 0.0)
+        controls = kp * targets + kd * moving
+        self.target = targets[-1].copy()
+        model, data, ctrl, step = self.model, self.data, self.data.ctrl, mujoco.mj_step
+        for s, row in enumerate(controls):
+            ctrl[:] = row
+            step(model, data)
             if s % 5 == 4 or s == steps - 1:
-                step_loads = np.zeros(nw)
-                self.contacts(step_loads, housing)
+                step_loads = self.contacts(housing)
                 loads += step_loads
                 samples += 1
-                for w in range(nw):
-                    if step_loads[w] > phys.load_threshold:
-                        skid = max(skid, self.lateral_speed(w))
-                joint_stop |= any(abs(self.data.qpos[a]) >= stop for a in self.joint_q)
+                loaded = np.flatnonzero(step_loads > phys.load_threshold)
+                if len(loaded):
+                    skid = max(skid, float(np.max(self.lateral_speeds(loaded))))
+                joint_stop |= bool(np.any(np.abs(data.qpos[self.joint_q]) >= stop))
         loads /= max(samples, 1)
         return {
             "loads": loads.tolist(),
@@ -489,6 +527,53 @@ def seen_frame(seen):
     return np.column_stack([e1, np.cross(e3, e1), e3]).reshape(9).tolist()
 
 
+class PackageController:
+    """The controller in this process, from the Python package (`pip install
+    ./python`): the same session `snakecross serve` runs, so its replies
+    equal the line protocol's bit for bit, without the pipe and the JSON."""
+
+    def __init__(self, scenario):
+        import snakecross
+
+        self.package = snakecross
+        self.controller = snakecross.Controller.from_scenario(scenario)
+
+    def step(self, t, head_position, head_axis, psi, head_frame=None, scans=None):
+        try:
+            psi_dot, status = self.controller.step(
+                t, head_position, head_axis, psi, head_frame=head_frame, scans=scans
+            )
+        except self.package.ControllerError as e:
+            raise ControllerError({"kind": e.kind, "code": e.code, "message": e.message}) from None
+        reply = {"psi_dot": psi_dot.tolist(), "status": status}
+        if self.controller.sensed:
+            reply["terrain"] = self.controller.terrain
+        return reply
+
+    def close(self):
+        pass
+
+
+def package_available():
+    try:
+        import snakecross  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def controller_for(args):
+    """The scenario's controller over the transport `--controller` names."""
+    transport = args.controller
+    if transport == "auto":
+        transport = "package" if package_available() else "serve"
+    if transport == "package":
+        if not package_available():
+            sys.exit("mujoco_plant.py: --controller package needs the Python package: pip install ./python")
+        return PackageController(args.scenario)
+    return SnakeController(args.scenario, args.snakecross)
+
+
 def run(args):
     phys = PhysicalDefaults()
     desc = describe(args.snakecross, args.scenario)
@@ -524,7 +609,7 @@ def run(args):
         with open(os.path.join(out, "model.xml"), "w") as f:
             f.write(build_mjcf(body_desc, phys))
     plant.advance(np.zeros(len(plant.joint_q)), phys.settle_time)
-    controller = SnakeController(args.scenario, args.snakecross)
+    controller = controller_for(args)
     sensors = Sensors(desc["faults"])
     dt = desc["dt"]
     sensor = desc.get("sensor")
@@ -583,7 +668,7 @@ def run(args):
     return out, record_path
 
 
-def main():
+def build_parser():
     ap = argparse.ArgumentParser(
         description=__doc__.split("\n\n")[0],
         epilog="Relative paths inside a scenario (robot, output) resolve against the repository "
@@ -615,6 +700,15 @@ def main():
         "friction, contact softness, every link's and wheel's mass, the track, the wheel's shape; "
         "ENSEMBLE gives the ranges) instead of the reference figures; written to build.json",
     )
+    ap.add_argument(
+        "--controller",
+        choices=["auto", "package", "serve"],
+        default="auto",
+        help="how the controller is reached: `package` in this process (the Python package, "
+        "pip install ./python, built from the same crates), `serve` over the line protocol "
+        "(a `snakecross serve` process); the replies are equal bit for bit. Default `auto`: the "
+        "package where it is installed",
+    )
     ap.add_argument("--mjcf", action="store_true", help="also write the model as model.xml")
     ap.add_argument(
         "--quiet",
@@ -624,7 +718,11 @@ def main():
     ap.add_argument("--no-report", action="store_true", help="only write the record")
     ap.add_argument("--report-only", action="store_true",
                     help="exit 0 even when a physics bar fails (the verdict is still printed)")
-    args = ap.parse_args()
+    return ap
+
+
+def main():
+    args = build_parser().parse_args()
     out, record = run(args)
     if not args.no_report:
         report = [args.snakecross, "report", args.scenario, record, "--out", out]

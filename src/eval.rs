@@ -197,18 +197,114 @@ impl StateFile {
     }
 }
 
-/// One quantity in its shape at `arg`, as JSON: a list, a list of rows, a
-/// number (`null` where the configuration does not have it).
-fn quantity_json<A>(q: &Quantity<A>, values: &dyn Entries<f64>, arg: A) -> Value {
-    let (rows, cols) = (q.shape)(arg);
-    let row = |i: usize| (0..cols).map(|j| values.entry(i, j)).collect::<Vec<_>>();
-    match q.layout {
-        Layout::Vector => Value::from((0..rows).map(|i| values.entry(i, 0)).collect::<Vec<_>>()),
-        Layout::Row | Layout::Matrix if rows * cols == 0 => json!([]),
-        Layout::Row | Layout::Matrix => Value::from((0..rows).map(row).collect::<Vec<_>>()),
-        Layout::Scalar if rows == 0 => Value::Null,
-        Layout::Scalar => Value::from(values.entry(0, 0)),
+/// One evaluated quantity: its symbol (docs/model.md), its shape in this
+/// configuration and its entries, row by row. A vector's shape is `[rows]`,
+/// a row's and a matrix's `[rows, columns]`, a scalar's `[]`; a quantity
+/// the configuration does not have has no entries (a scalar: `None` in
+/// [`Evaluated::scalar`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Evaluated {
+    pub symbol: &'static str,
+    pub layout: Layout,
+    pub shape: Vec<usize>,
+    pub values: Vec<f64>,
+}
+
+impl Evaluated {
+    fn new<A>(q: &Quantity<A>, values: &dyn Entries<f64>, arg: A) -> Evaluated {
+        let (rows, cols) = (q.shape)(arg);
+        let (shape, entries) = match q.layout {
+            Layout::Vector => (vec![rows], (0..rows).map(|i| values.entry(i, 0)).collect()),
+            Layout::Row | Layout::Matrix => (
+                vec![rows, cols],
+                (0..rows)
+                    .flat_map(|i| (0..cols).map(move |j| values.entry(i, j)))
+                    .collect(),
+            ),
+            Layout::Scalar => (
+                vec![],
+                (0..rows.min(1)).map(|_| values.entry(0, 0)).collect(),
+            ),
+        };
+        Evaluated {
+            symbol: q.symbol,
+            layout: q.layout,
+            shape,
+            values: entries,
+        }
     }
+
+    /// A scalar's value; `None` where the configuration does not have it.
+    pub fn scalar(&self) -> Option<f64> {
+        self.values.first().copied()
+    }
+
+    /// As `eval` prints it: a list, a list of rows (`[]` when empty), a
+    /// number (`null` where the configuration does not have it).
+    pub fn to_json(&self) -> Value {
+        match (self.layout, self.shape.as_slice()) {
+            (Layout::Scalar, _) => self.scalar().map_or(Value::Null, Value::from),
+            (Layout::Vector, _) => Value::from(self.values.clone()),
+            (_, &[rows, cols]) if rows * cols == 0 => json!([]),
+            (_, &[_, cols]) => Value::from(
+                self.values
+                    .chunks(cols)
+                    .map(<[f64]>::to_vec)
+                    .collect::<Vec<_>>(),
+            ),
+            _ => unreachable!("a row or matrix has two dimensions"),
+        }
+    }
+}
+
+/// Every quantity of one configuration, in docs/model.md's order: `J` and
+/// `D` (the task Jacobian (9) and the height row), then the bundle's, the
+/// head adaptive motion's and the statics' quantities.
+pub fn quantities<const N: usize, const NJ: usize, const MC: usize>(
+    b: &Bundle<N, MC>,
+    h: &HeadBundle<N, NJ>,
+    st: &Statics<N, NJ>,
+    n_h: usize,
+) -> Vec<Evaluated> {
+    let rl = b.dims.r_len;
+    let cols = 3 + b.dims.m_c;
+    let rows = |range: std::ops::Range<usize>| -> Vec<f64> {
+        range.flat_map(|i| b.jacobian_row(i)).collect()
+    };
+    let d_rows = usize::from(rl > 0);
+    let mut out = vec![
+        Evaluated {
+            symbol: "J",
+            layout: Layout::Matrix,
+            shape: vec![rl, cols],
+            values: rows(0..rl),
+        },
+        Evaluated {
+            symbol: "D",
+            layout: Layout::Matrix,
+            shape: vec![d_rows, cols],
+            values: rows(rl..rl + d_rows),
+        },
+    ];
+    let d = b.dims;
+    out.extend(
+        BUNDLE
+            .iter()
+            .zip(b.entries())
+            .map(|(q, v)| Evaluated::new(q, v, d)),
+    );
+    out.extend(
+        HEAD.iter()
+            .zip(h.entries())
+            .map(|(q, v)| Evaluated::new(q, v, n_h)),
+    );
+    out.extend(
+        STATICS
+            .iter()
+            .zip(st.entries())
+            .map(|(q, v)| Evaluated::new(q, v, N)),
+    );
+    out
 }
 
 /// Every quantity as one JSON object keyed by docs/model.md's symbols.
@@ -219,33 +315,38 @@ pub fn to_json<const N: usize, const NJ: usize, const MC: usize>(
     n_h: usize,
     i_re: usize,
 ) -> Value {
-    let d = b.dims;
-    let rl = d.r_len;
-    let j: Vec<Vec<f64>> = (0..rl).map(|i| b.jacobian_row(i).collect()).collect();
-    let dd: Vec<Vec<f64>> = if rl > 0 {
-        vec![b.jacobian_row(rl).collect()]
-    } else {
-        vec![]
-    };
-    let mut out = json!({
-        "config": {
-            "i_fe": d.n_f, "i_re": i_re, "n_c": d.n_c, "m_c": d.m_c, "n_f": d.n_f, "n_r": d.n_r,
-            "tail": rl == 2,
-        },
-        "J": j,
-        "D": dd,
-    });
-    let obj = out.as_object_mut().expect("an object");
-    for (q, values) in BUNDLE.iter().zip(b.entries()) {
-        obj.insert(q.symbol.into(), quantity_json(q, values, d));
+    Evaluation {
+        i_re,
+        dims: b.dims,
+        quantities: quantities(b, h, st, n_h),
     }
-    for (q, values) in HEAD.iter().zip(h.entries()) {
-        obj.insert(q.symbol.into(), quantity_json(q, values, n_h));
+    .to_json()
+}
+
+/// Every quantity of one configuration of a robot, and which configuration.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Evaluation {
+    pub i_re: usize,
+    pub dims: kinematics::Dims,
+    pub quantities: Vec<Evaluated>,
+}
+
+impl Evaluation {
+    /// As `eval` prints it (docs/generator.md, "eval").
+    pub fn to_json(&self) -> Value {
+        let d = self.dims;
+        let mut out = json!({
+            "config": {
+                "i_fe": d.n_f, "i_re": self.i_re, "n_c": d.n_c, "m_c": d.m_c, "n_f": d.n_f,
+                "n_r": d.n_r, "tail": d.r_len == 2,
+            },
+        });
+        let obj = out.as_object_mut().expect("an object");
+        for q in &self.quantities {
+            obj.insert(q.symbol.into(), q.to_json());
+        }
+        out
     }
-    for (q, values) in STATICS.iter().zip(st.entries()) {
-        obj.insert(q.symbol.into(), quantity_json(q, values, N));
-    }
-    out
 }
 
 struct Eval<'a> {
@@ -255,11 +356,11 @@ struct Eval<'a> {
 }
 
 impl RobotVisitor for Eval<'_> {
-    type Output = Result<Value>;
+    type Output = Result<Evaluation>;
     fn visit<const N: usize, const NJ: usize, const MC: usize, R: RobotKinematics<N, NJ, MC>>(
         self,
         robot: &R,
-    ) -> Result<Value> {
+    ) -> Result<Evaluation> {
         let config = self.file.config(&self.robot_geometry, &self.state_path)?;
         let state = self.file.state::<NJ>(&self.state_path)?;
         let mut b = Bundle::<N, MC>::zeros();
@@ -268,28 +369,32 @@ impl RobotVisitor for Eval<'_> {
         robot.evaluate_head(&state, &mut h);
         let mut st = Statics::<N, NJ>::default();
         robot.evaluate_statics(&state, &mut st);
-        Ok(to_json(
-            &b,
-            &h,
-            &st,
-            self.robot_geometry.head_adaptive_wheels,
-            config.i_re(N),
-        ))
+        Ok(Evaluation {
+            i_re: config.i_re(N),
+            dims: b.dims,
+            quantities: quantities(&b, &h, &st, self.robot_geometry.head_adaptive_wheels),
+        })
     }
 }
 
 /// Evaluate `state` for the robot of file `robot`, from its generated code.
 pub fn eval(robot: &Path, state: &Path) -> Result<Value> {
-    let g = crate::setup::robot_file(robot)?;
     let file = StateFile::read(state)?;
+    Ok(evaluate(robot, &file, &state.display().to_string())?.to_json())
+}
+
+/// Evaluate the state `file` (named `state_label` in errors) for the robot
+/// of file `robot`, from its generated code.
+pub fn evaluate(robot: &Path, file: &StateFile, state_label: &str) -> Result<Evaluation> {
+    let g = crate::setup::robot_file(robot)?;
     let robot_path = robot.display().to_string();
     crate::generated_robot::visit(
         &robot_path,
         &robot_path,
         &g,
         Eval {
-            file: &file,
-            state_path: state.display().to_string(),
+            file,
+            state_path: state_label.to_string(),
             robot_geometry: g.clone(),
         },
     )?

@@ -39,7 +39,12 @@ struct Checked<'a, V> {
 
 impl<V: RobotVisitor> RobotVisitor for Checked<'_, V> {
     type Output = Result<V::Output>;
-    fn visit<const N: usize, const NJ: usize, const MC: usize, R: RobotKinematics<N, NJ, MC>>(
+    fn visit<
+        const N: usize,
+        const NJ: usize,
+        const MC: usize,
+        R: RobotKinematics<N, NJ, MC> + Clone + Send + Sync + 'static,
+    >(
         self,
         robot: &R,
     ) -> Result<V::Output> {

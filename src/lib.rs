@@ -3,6 +3,7 @@
 
 // No function over 100 lines of code (CI lints with -D warnings).
 #![warn(clippy::too_many_lines)]
+pub mod binding;
 pub mod estimating;
 pub mod eval;
 pub mod generated_robot;

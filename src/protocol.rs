@@ -80,8 +80,57 @@ struct MeasurementLine<const NJ: usize> {
     /// Range scans since the last line: for each scan, each fan's ranges
     /// (`null`: a dropout), read with the head where this line has it.
     #[serde(default)]
-    scans: Option<Vec<Vec<Vec<Option<f64>>>>>,
+    scans: Option<Vec<Scan>>,
 }
+
+/// One scan: each fan's ranges in order (`None`: a dropout).
+pub type Scan = Vec<Vec<Option<f64>>>;
+
+/// One measurement, as a protocol line carries it (docs/protocol.md).
+#[derive(Clone, Copy, Debug)]
+pub struct Input<'a, const NJ: usize> {
+    /// Time \[s\].
+    pub t: f64,
+    /// The head's position `p_1` in the world frame \[m\].
+    pub head_position: [f64; 3],
+    /// The head link's rearward axis `e_1` (unit).
+    pub head_axis: [f64; 3],
+    /// The joint angles `psi_1 .. psi_{2n-1}` \[rad\].
+    pub psi: [f64; NJ],
+    /// A new terrain estimate to take before the step.
+    pub terrain: Option<Terrain>,
+    /// The head link's frame `R_1`, row-major (needed with `scans`).
+    pub head_frame: Option<[f64; 9]>,
+    /// Range scans since the last measurement.
+    pub scans: Option<&'a [Scan]>,
+}
+
+/// What a session answers an accepted measurement with.
+#[derive(Clone, Copy, Debug)]
+pub struct Reply<const NJ: usize> {
+    pub command: Command<NJ>,
+    /// The terrain in use, where the session estimates it.
+    pub terrain: Option<Terrain>,
+}
+
+/// A refused measurement: the protocol's error fields (docs/protocol.md,
+/// "Errors").
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Refusal {
+    /// What was wrong: `json`, `terrain`, `scan` or `measurement`.
+    pub kind: &'static str,
+    /// A stable code for it (e.g. `head_jumped`).
+    pub code: &'static str,
+    pub message: String,
+}
+
+impl fmt::Display for Refusal {
+    fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        write!(f, "{}/{}: {}", self.kind, self.code, self.message)
+    }
+}
+
+impl std::error::Error for Refusal {}
 
 #[derive(Serialize)]
 struct CommandLine<'a> {
@@ -235,12 +284,32 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             };
             ("json", code, e.to_string())
         })?;
-        // A refused line changes nothing: its terrain and scans are taken
-        // back when the controller refuses the measurement (the controller
-        // itself then takes it that the joints were held, as documented).
+        let input = Input {
+            t: m.t,
+            head_position: m.head_position.0,
+            head_axis: m.head_axis.0,
+            psi: m.psi.0,
+            terrain: m.terrain.as_ref().map(|t| Terrain {
+                p_front: t.p_front.0,
+                theta_front: t.theta_front.0,
+            }),
+            head_frame: m.head_frame.map(|f| f.0),
+            scans: m.scans.as_deref(),
+        };
+        let reply = self.step(&input).map_err(|r| (r.kind, r.code, r.message))?;
+        write_command(self.line, m.t, &reply.command, reply.terrain.as_ref(), out);
+        Ok(())
+    }
+
+    /// Answer one measurement, as a line of the protocol would carry it
+    /// (the entry point of every binding: the line protocol and the Python
+    /// package both come here). A refused measurement changes nothing: its
+    /// terrain and scans are taken back (the controller itself then takes
+    /// it that the joints were held, as documented).
+    pub fn step(&mut self, m: &Input<'_, NJ>) -> Result<Reply<NJ>, Refusal> {
         let terrain_before = *self.controller.terrain();
         let sensing_before = m.scans.as_ref().and_then(|_| self.sensing.clone());
-        let result = self.apply(&m, out);
+        let result = self.apply(m);
         if result.is_err() {
             // the terrain in use before this line was accepted once: it is again
             let _ = self.controller.set_terrain(terrain_before);
@@ -248,54 +317,65 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
                 self.sensing = Some(before);
             }
         }
-        result
+        result.map_err(|(kind, code, message)| Refusal {
+            kind,
+            code,
+            message,
+        })
     }
 
-    /// Apply a parsed line: its terrain, its scans, then the step; the reply
-    /// into `out`.
+    /// The controller (its terrain, parameters and model), read-only.
+    pub fn controller(&self) -> &Controller<R, N, NJ, MC> {
+        &self.controller
+    }
+
+    /// Give the controller a new terrain estimate, as a line's `terrain` would.
+    pub fn set_terrain(&mut self, terrain: Terrain) -> Result<(), Refusal> {
+        self.controller.set_terrain(terrain).map_err(|e| Refusal {
+            kind: "terrain",
+            code: e.code(),
+            message: e.to_string(),
+        })
+    }
+
+    /// Apply a measurement: its terrain, its scans, then the step.
     fn apply(
         &mut self,
-        m: &MeasurementLine<NJ>,
-        out: &mut Vec<u8>,
-    ) -> Result<(), (&'static str, &'static str, String)> {
-        if let Some(t) = &m.terrain {
-            let terrain = Terrain {
-                p_front: t.p_front.0,
-                theta_front: t.theta_front.0,
-            };
-            if *self.controller.terrain() != terrain {
-                self.controller
-                    .set_terrain(terrain)
-                    .map_err(|e| ("terrain", e.code(), e.to_string()))?;
-            }
+        m: &Input<'_, NJ>,
+    ) -> Result<Reply<NJ>, (&'static str, &'static str, String)> {
+        if let Some(terrain) = m.terrain
+            && *self.controller.terrain() != terrain
+        {
+            self.controller
+                .set_terrain(terrain)
+                .map_err(|e| ("terrain", e.code(), e.to_string()))?;
         }
-        if let Some(scans) = &m.scans {
+        if let Some(scans) = m.scans {
             self.read_scans(m, scans)?;
         }
         let measurement = controller::Measurement {
             t: m.t,
-            head_position: m.head_position.0,
-            head_axis: m.head_axis.0,
-            psi: m.psi.0,
+            head_position: m.head_position,
+            head_axis: m.head_axis,
+            psi: m.psi,
         };
-        let cmd = self
+        let command = self
             .controller
             .step(&measurement)
             .map_err(|e| ("measurement", e.code(), e.to_string()))?;
         let terrain = self.sensing.as_mut().map(|s| {
-            s.status = Some(cmd.status);
-            self.controller.terrain()
+            s.status = Some(command.status);
+            *self.controller.terrain()
         });
-        write_command(self.line, m.t, &cmd, terrain, out);
-        Ok(())
+        Ok(Reply { command, terrain })
     }
 
     /// A line's scans into the estimate, with the contacts of the wheels
     /// the last command rested on the front plane; a good estimate to the controller.
     fn read_scans(
         &mut self,
-        m: &MeasurementLine<NJ>,
-        scans: &[Vec<Vec<Option<f64>>>],
+        m: &Input<'_, NJ>,
+        scans: &[Scan],
     ) -> Result<(), (&'static str, &'static str, String)> {
         let Some(s) = self.sensing.as_mut() else {
             return Err((
@@ -311,10 +391,9 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
                 "a line with `scans` needs `head_frame` (R_1, row-major): the sensor's pose".into(),
             ));
         };
-        let r1 = Matrix3::from_row_slice(&frame.0);
-        check_head_frame(&r1, &m.head_axis.0)
-            .map_err(|reason| ("scan", "bad_head_frame", reason))?;
-        let head = Vector3::from(m.head_position.0);
+        let r1 = Matrix3::from_row_slice(&frame);
+        check_head_frame(&r1, &m.head_axis).map_err(|reason| ("scan", "bad_head_frame", reason))?;
+        let head = Vector3::from(m.head_position);
         if !head.iter().all(|x| x.is_finite()) {
             return Err((
                 "scan",
@@ -358,7 +437,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         }
         if let Some(status) = &s.status {
             s.estimating
-                .add_contacts(&s.geometry, &head, &r1, &m.psi.0, status);
+                .add_contacts(&s.geometry, &head, &r1, &m.psi, status);
         }
         if let Some(terrain) = s.estimating.update([head.x, head.y]) {
             // a refused estimate leaves the one in use

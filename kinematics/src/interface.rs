@@ -288,9 +288,17 @@ pub fn sizes_match<const N: usize, const NJ: usize, const MC: usize>(g: &Geometr
 /// Something to do with a robot whose sizes are only known to the compiler:
 /// the generated crate's `visit(name, visitor)` calls `visit` with the robot
 /// of that name, so command-line tools can pick a generated robot at run time.
+///
+/// The robot is a generated type: plain data, so a visitor may keep a clone
+/// of it (a binding boxes a controller that owns one).
 pub trait RobotVisitor {
     type Output;
-    fn visit<const N: usize, const NJ: usize, const MC: usize, R: RobotKinematics<N, NJ, MC>>(
+    fn visit<
+        const N: usize,
+        const NJ: usize,
+        const MC: usize,
+        R: RobotKinematics<N, NJ, MC> + Clone + Send + Sync + 'static,
+    >(
         self,
         robot: &R,
     ) -> Self::Output;
