@@ -13,9 +13,11 @@ summary and plots as the kinematic simulation.
 
 The robot's geometry and masses, the terrain, the initial pose, the control
 cycle and the faults come from the scenario (resolved by `snakecross
-describe`). The figures a physics model needs beyond them are options
-(`--set NAME=VALUE`), with the reference robot's figures as defaults
-(`PhysicalDefaults`; docs/physics.md gives their sources and meaning).
+describe`). The figures a physics model needs beyond them (servos,
+friction, contacts, the build's masses and track) come from the
+scenario's `[plant]`, with the reference robot's figures as defaults
+(`PhysicalDefaults`; docs/physics.md gives their sources and meaning), and
+`--set NAME=VALUE` changes one for a run.
 """
 
 import argparse
@@ -62,51 +64,19 @@ class PhysicalDefaults:
     tread_width: float = 0.01  # a cylinder wheel's width [m] (the "rounded narrow tread")
 
 
-# The ranges a plausible build of the reference robot is drawn from, per
-# run, with the run's build seed (docs/physics.md, "Plausible builds"):
-# (low, high) uniform; the servo's damping scales with the square root of
-# its stiffness (3 N m s/rad at 400 N m/rad); each link's and each wheel's
-# mass is drawn on its own, within 20 % of the robot file's; the wheel is a
-# sphere or a cylinder, even odds. The controller keeps its model at the
-# nominal figures.
-ENSEMBLE = {
-    "servo_stiffness": (100.0, 1000.0),
-    "servo_torque": (3.0, 10.0),
-    "wheel_friction": (0.6, 1.2),
-    "housing_friction": (0.3, 0.7),
-    "contact_time": (0.004, 0.020),
-    "mass_scale": (0.8, 1.2),
-    "wheel_track": (0.070, 0.090),
-}
-
-
-def draw_build(seed, geometry):
-    """A plausible build from ENSEMBLE drawn with `seed`: the physical figures
-    (PhysicalDefaults fields) and the body's (the robot file's masses and
-    track as the plant builds them), as two dicts."""
-    rng = np.random.default_rng(seed)
-
-    def uniform(name):
-        low, high = ENSEMBLE[name]
-        return float(rng.uniform(low, high))
-
-    kp = uniform("servo_stiffness")
-    figures = {
-        "servo_stiffness": kp,
-        "servo_damping": 3.0 * math.sqrt(kp / 400.0),
-        "servo_torque": uniform("servo_torque"),
-        "wheel_friction": uniform("wheel_friction"),
-        "housing_friction": uniform("housing_friction"),
-        "contact_time": uniform("contact_time"),
-        "wheel_cylinder": float(rng.random() < 0.5),
-    }
-    n = geometry["wheels"]
-    body = {
-        "link_masses": [m * uniform("mass_scale") for m in geometry["link_masses"]],
-        "wheel_masses": [geometry["wheel_mass"] * uniform("mass_scale") for _ in range(2 * n)],
-        "wheel_track": uniform("wheel_track"),
-    }
-    return figures, body
+def build_of(desc):
+    """The physical figures and the body of the scenario's build (its
+    `[plant]` as `snakecross describe` resolves it: every figure, the
+    reference robot's where the scenario gives none): a PhysicalDefaults
+    and the geometry the plant builds (the controller keeps the robot
+    file's)."""
+    plant = desc["plant"]
+    figures = dict(plant["figures"])
+    body = dict(desc["geometry"])
+    body["wheel_track"] = figures.pop("wheel_track")
+    body["link_masses"] = plant["link_masses"]
+    body["wheel_masses"] = plant["wheel_masses"]
+    return PhysicalDefaults(**figures), body
 
 
 # The repository this script belongs to: its snakecross binary is found
@@ -132,7 +102,9 @@ def describe(snakecross, scenario):
 
 def physical_figures_help():
     """Every figure of PhysicalDefaults with its default, for --help."""
-    return ", ".join(f"{f.name} ({f.default})" for f in dataclasses.fields(PhysicalDefaults))
+    return ", ".join(f"{f.name} ({f.default})" for f in dataclasses.fields(PhysicalDefaults)) + (
+        ", wheel_track (the robot file's)"
+    )
 
 
 def rot_front(theta):
@@ -575,24 +547,21 @@ def controller_for(args):
 
 
 def run(args):
-    phys = PhysicalDefaults()
     desc = describe(args.snakecross, args.scenario)
-    # the plant's body: the robot file's, or a drawn build's (the controller
-    # keeps the robot file's in either case)
+    # the plant's body and figures: the scenario's [plant] build (the
+    # controller keeps the robot file's), then --set
+    phys, body = build_of(desc)
     body_desc = copy.deepcopy(desc)
-    build = None
-    if args.build_seed is not None:
-        figures, body = draw_build(args.build_seed, desc["geometry"])
-        for name, value in figures.items():
-            setattr(phys, name, value)
-        body_desc["geometry"].update(body)
-        build = {"build_seed": args.build_seed, **figures, **body}
+    body_desc["geometry"] = body
     for item in args.set:
         name, _, value = item.partition("=")
         try:
             number = float(value)
         except ValueError:
             sys.exit(f"--set {item}: give NAME=VALUE with a number, e.g. --set servo_stiffness=200")
+        if name == "wheel_track":
+            body["wheel_track"] = number
+            continue
         if not hasattr(phys, name):
             sys.exit(f"--set {item}: no physical figure `{name}`; the figures: {physical_figures_help()}")
         setattr(phys, name, number)
@@ -600,10 +569,9 @@ def run(args):
     out = args.out or os.path.join("out", "physics", desc["name"])
     os.makedirs(out, exist_ok=True)
     with open(os.path.join(out, "build.json"), "w") as f:
-        json.dump(build or {"build_seed": None, **dataclasses.asdict(phys)}, f, indent=2)
-    if build is not None:
-        print(f"build {args.build_seed}: " + ", ".join(
-            f"{k} {v:.4g}" for k, v in build.items() if isinstance(v, float)), file=sys.stderr)
+        build = {**dataclasses.asdict(phys), "wheel_track": body["wheel_track"],
+                 "link_masses": body["link_masses"], "wheel_masses": body["wheel_masses"]}
+        json.dump(build, f, indent=2)
     plant = Plant(body_desc, phys)
     if args.mjcf:
         with open(os.path.join(out, "model.xml"), "w") as f:
@@ -691,14 +659,6 @@ def build_parser():
         metavar="NAME=VALUE",
         help="change a physical figure from its default (repeatable); the figures and their "
         "defaults (SI units): " + physical_figures_help(),
-    )
-    ap.add_argument(
-        "--build-seed",
-        type=int,
-        metavar="SEED",
-        help="draw a plausible build of the robot with this seed (servo stiffness and torque, "
-        "friction, contact softness, every link's and wheel's mass, the track, the wheel's shape; "
-        "ENSEMBLE gives the ranges) instead of the reference figures; written to build.json",
     )
     ap.add_argument(
         "--controller",

@@ -62,39 +62,58 @@ class AtRest(unittest.TestCase):
 
 
 class DrawnBuild(unittest.TestCase):
-    """A build drawn for the ensemble: within PHYSICAL.md's ranges, the same
-    for the same seed, and a body whose wheels carry its whole (drawn)
-    weight at rest, whatever their shape."""
+    """Builds drawn by a family's [plant] (snakecross draws them into each
+    run's scenario file): the plant builds what the file says, and a drawn
+    body at rest carries its whole drawn weight on its wheels, whatever
+    their shape. The plant's defaults are the ones snakecross documents."""
 
-    def test_a_build_is_drawn_within_its_ranges_and_repeats_with_its_seed(self):
-        g = lying_straight_away_from_the_step()["geometry"]
-        for seed in range(20):
-            figures, body = mp.draw_build(seed, g)
-            self.assertEqual((figures, body), mp.draw_build(seed, g))
-            for name in ["servo_stiffness", "servo_torque", "wheel_friction", "housing_friction", "contact_time"]:
-                low, high = mp.ENSEMBLE[name]
-                self.assertTrue(low <= figures[name] <= high, (seed, name, figures[name]))
-            self.assertAlmostEqual(figures["servo_damping"], 3.0 * (figures["servo_stiffness"] / 400.0) ** 0.5)
-            self.assertTrue(all(0.8 * m <= d <= 1.2 * m for m, d in zip(g["link_masses"], body["link_masses"])))
-            self.assertTrue(all(0.8 * g["wheel_mass"] <= d <= 1.2 * g["wheel_mass"] for d in body["wheel_masses"]))
-            self.assertTrue(0.070 <= body["wheel_track"] <= 0.090)
-        shapes = {mp.draw_build(seed, g)[0]["wheel_cylinder"] for seed in range(20)}
-        self.assertEqual(shapes, {0.0, 1.0})
+    @classmethod
+    def setUpClass(cls):
+        import subprocess
+        import tempfile
 
-    def test_a_drawn_body_rests_its_whole_weight_on_its_wheels(self):
-        import copy
+        cls.tmp = tempfile.mkdtemp()
+        subprocess.run(
+            [SNAKECROSS, "sweep", "families/ci_physics.toml", "--write-scenarios", "--out", cls.tmp],
+            check=True, capture_output=True,
+        )
 
-        desc = lying_straight_away_from_the_step()
-        for seed in range(4):
-            figures, body = mp.draw_build(seed, desc["geometry"])
-            phys = mp.PhysicalDefaults(**figures)
-            drawn = copy.deepcopy(desc)
-            drawn["geometry"].update(body)
-            plant = mp.Plant(drawn, phys)
+    def test_the_plant_defaults_are_snakecross_s(self):
+        desc = mp.describe(SNAKECROSS, "scenarios/condition2.toml")
+        phys, body = mp.build_of(desc)
+        self.assertEqual(phys, mp.PhysicalDefaults())
+        g = desc["geometry"]
+        self.assertEqual(body["wheel_track"], g["wheel_track"])
+        self.assertEqual(body["link_masses"], g["link_masses"])
+        self.assertEqual(body["wheel_masses"], [g["wheel_mass"]] * (2 * g["wheels"]))
+
+    def test_a_drawn_build_is_the_scenario_file_s_and_rests_its_whole_weight(self):
+        import tomllib
+
+        shapes = set()
+        for k in range(1, 5):
+            path = os.path.join(self.tmp, f"run{k:03}.toml")
+            with open(path, "rb") as f:
+                drawn = tomllib.load(f)["plant"]
+            desc = mp.describe(SNAKECROSS, path)
+            phys, body = mp.build_of(desc)
+            for name in ["servo_stiffness", "servo_damping", "servo_torque", "wheel_friction", "contact_time"]:
+                self.assertEqual(getattr(phys, name), drawn[name], (k, name))
+            self.assertTrue(100.0 <= phys.servo_stiffness <= 1000.0)
+            self.assertAlmostEqual(phys.servo_damping, 3.0 * (phys.servo_stiffness / 400.0) ** 0.5, places=12)
+            self.assertEqual(body["link_masses"], drawn["link_masses"])
+            self.assertTrue(all(0.8 * 0.065 <= m <= 1.2 * 0.065 for m in body["link_masses"]))
+            shapes.add(phys.wheel_cylinder)
+            # at rest away from the step: the drawn weight on the wheels
+            desc["initial"]["head"] = [-1.0, 0.0]
+            desc["initial"]["psi"] = [0.0] * len(desc["initial"]["psi"])
+            desc["geometry"] = body
+            plant = mp.Plant(desc, phys)
             state = plant.advance(np.zeros(len(plant.joint_q)), 1.0)
             mass = sum(body["link_masses"]) + sum(body["wheel_masses"])
-            self.assertAlmostEqual(sum(state["loads"]) / (mass * 9.81), 1.0, delta=0.005, msg=f"build {seed}")
-            self.assertEqual(state["housing_contacts"], [], f"build {seed}")
+            self.assertAlmostEqual(sum(state["loads"]) / (mass * 9.81), 1.0, delta=0.005, msg=f"run {k}")
+            self.assertEqual(state["housing_contacts"], [], f"run {k}")
+        self.assertEqual(shapes, {0.0, 1.0}, "the four runs have both wheel shapes")
 
 
 class Cantilever(unittest.TestCase):
@@ -288,12 +307,13 @@ class CommandLine(unittest.TestCase):
             self.assertIn(option, text)
         unknown = self.plant("scenarios/condition1.toml", "--bogus", cwd=os.getcwd())
         self.assertEqual(unknown.returncode, 2)
-        ensemble = os.path.join(os.path.dirname(self.SCRIPT), "ensemble.py")
         import subprocess
 
-        for args, code in [(["--help"], 0), (["scenarios/condition1.toml", "--bogus"], 2)]:
-            done = subprocess.run([sys.executable, ensemble, *args], capture_output=True, text=True)
-            self.assertEqual(done.returncode, code, (args, done.stderr))
+        for script in ["sweep.py", "benchmark.py"]:
+            path = os.path.join(os.path.dirname(self.SCRIPT), script)
+            for args, code in [(["--help"], 0), (["--bogus"], 2)]:
+                done = subprocess.run([sys.executable, path, *args], capture_output=True, text=True)
+                self.assertEqual(done.returncode, code, (script, args, done.stderr))
 
 
 

@@ -85,9 +85,22 @@ enum Command {
         #[arg(long)]
         restart: bool,
         /// Write every run's scenario file (OUT/runNNN.toml) and run nothing:
-        /// the family for another plant (physics/ensemble.py --family)
+        /// the family for another plant (each with its drawn build under [plant])
         #[arg(long, conflicts_with = "only")]
         write_scenarios: bool,
+        /// The plant the runs run in: `mujoco` runs each in
+        /// physics/mujoco_plant.py, on its build drawn from the family's
+        /// [plant], spread over Ray, judged on the physics bars
+        #[arg(long, value_enum, default_value_t = commands::sweep::Plant::Kinematic)]
+        plant: commands::sweep::Plant,
+        /// With --plant mujoco: the address of a Ray cluster to spread the
+        /// runs over (default: Ray on this machine, --jobs workers)
+        #[arg(long)]
+        address: Option<String>,
+        /// With --plant mujoco: keep each run's record (OUT/runs/runNNN;
+        /// by default deleted once judged: a record is about 25 MB)
+        #[arg(long)]
+        keep_records: bool,
     },
     /// Time a robot's generated kinematics against run-time num-dual and finite differences.
     Bench {
@@ -202,6 +215,9 @@ fn run(cli: Cli) -> Result<()> {
             jobs,
             restart,
             write_scenarios,
+            plant,
+            address,
+            keep_records,
         }) => commands::sweep::run(
             &root_of(&family),
             &family,
@@ -211,6 +227,9 @@ fn run(cli: Cli) -> Result<()> {
                 jobs,
                 restart,
                 write_scenarios,
+                plant,
+                address,
+                keep_records,
             },
         ),
         Some(Command::Run {

@@ -5,6 +5,7 @@ pub mod results;
 pub mod run;
 pub mod serve;
 pub mod sweep;
+pub mod sweep_mujoco;
 
 /// A command stopped by Ctrl-C after writing what it had: the program
 /// exits 130, as a shell reports an interrupted command.

@@ -3,12 +3,9 @@
 
 use super::run::{fail_on, write_result, write_summary_and_plots};
 use anyhow::Result;
-use kinematics::frames::FrontPlane;
 use snakecross::sim::log::LogWriter;
-use snakecross::sim::metrics::{measure, settle_time};
 use snakecross::sim::result::ScenarioResult;
 use snakecross::sim::scenario::Scenario;
-use snakecross::sim::verdict::judge;
 use std::path::{Path, PathBuf};
 
 pub fn run(
@@ -25,17 +22,14 @@ pub fn run(
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
     });
-    let rec = snakecross::sim::record::read(&sc, record)?;
+    let judged = snakecross::sim::record::judge(&sc, record)?;
+    let (rec, metrics, verdict) = (judged.record, judged.metrics, judged.verdict);
     std::fs::create_dir_all(&sc.output)?;
     let mut log = LogWriter::create(&sc.output.join("log.csv"), sc.setup.geometry.joints())?;
     for row in &rec.rows {
         log.write(row)?;
     }
     log.finish(&rec.ended)?;
-    let t = &sc.setup.terrain;
-    let front = FrontPlane::new(t.p_front, t.theta_front);
-    let settle = settle_time(&sc.setup.params);
-    let metrics = measure(&sc.setup.geometry, &front, &rec.rows, settle);
     println!(
         "record of {} ({}): {} cycles, {}",
         sc.name,
@@ -63,12 +57,6 @@ pub fn run(
         plot::estimate(&sc.output.join("estimate.svg"), &estimates)
             .map_err(|e| anyhow::anyhow!("plotting: {e}"))?;
     }
-    let verdict = judge(
-        &metrics,
-        &rec.ended,
-        &sc.physics_bars,
-        sc.setup.geometry.joint_limit,
-    );
     summary += &verdict.text();
     write_summary_and_plots(&sc, &rec.rows, &summary, &sc.physics_bars)?;
     write_result(

@@ -1,9 +1,12 @@
 //! `sweep FAMILY`: one scenario over a family of terrains and starts, in
-//! parallel; writes each run's row as it finishes (`sweep.csv.partial`,
-//! from which an interrupted sweep resumes), then the table, the picture
-//! and the summary; exits non-zero below the family's pass rate.
+//! parallel, in the kinematic plant or in MuJoCo (`--plant mujoco`, its
+//! runs spread over Ray: [`super::sweep_mujoco`]); writes each run's row as
+//! it finishes (`sweep.csv.partial`, from which an interrupted sweep
+//! resumes), then the table, the picture and the summary; exits non-zero
+//! below the family's pass rate.
 
 use anyhow::{Result, bail};
+use snakecross::sim::result::split_csv;
 use snakecross::sim::sweep::{Family, Outcome, header, picture, row, run_cases, summary};
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -17,13 +20,30 @@ pub struct Options {
     pub jobs: Option<usize>,
     pub restart: bool,
     pub write_scenarios: bool,
+    pub plant: Plant,
+    /// With `--plant mujoco`: a Ray cluster's address (default: Ray on this machine).
+    pub address: Option<String>,
+    /// With `--plant mujoco`: keep every run's record (by default deleted once judged).
+    pub keep_records: bool,
+}
+
+/// Which plant the family's runs are run in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Plant {
+    /// The kinematic plant, in this process.
+    Kinematic,
+    /// The MuJoCo plant (physics/mujoco_plant.py), the runs spread over Ray.
+    Mujoco,
 }
 
 pub fn run(root: &Path, family: &Path, options: Options) -> Result<()> {
     let family = Family::from_file(family, root)?;
     let output = options.out.unwrap_or_else(|| family.output.clone());
     if let Some(k) = options.only {
-        return only(root, &family, &output, k);
+        return match options.plant {
+            Plant::Kinematic => only(root, &family, &output, k),
+            Plant::Mujoco => super::sweep_mujoco::only(&family, &output, k),
+        };
     }
     if options.write_scenarios {
         return write_scenarios(&family, &output);
@@ -41,19 +61,31 @@ pub fn run(root: &Path, family: &Path, options: Options) -> Result<()> {
     })
     .map_err(|e| anyhow::anyhow!("installing the Ctrl-C handler: {e}"))?;
     std::fs::create_dir_all(&output)?;
-    let sensed = family.sensed();
+    let table = Table::new(&family, options.plant);
     let partial = output.join("sweep.csv.partial");
     let mut rows = if options.restart {
         BTreeMap::new()
     } else {
-        resumed_rows(&partial, &family, sensed)
+        resumed_rows(&partial, &family, &table)
+    };
+    let jobs = match options.plant {
+        Plant::Kinematic => pool.current_num_threads(),
+        Plant::Mujoco => options.jobs.unwrap_or(pool.current_num_threads()),
     };
     println!(
-        "family {}: {} runs of {} on {} threads{}",
+        "family {}: {} runs of {} {} on {jobs} {}{}",
         family.file,
         family.cases.len(),
         family.scenario_file.display(),
-        pool.current_num_threads(),
+        match options.plant {
+            Plant::Kinematic => "in the kinematic plant",
+            Plant::Mujoco => "in MuJoCo",
+        },
+        match (options.plant, &options.address) {
+            (Plant::Kinematic, _) => "threads".to_string(),
+            (Plant::Mujoco, None) => "Ray workers on this machine".to_string(),
+            (Plant::Mujoco, Some(a)) => format!("Ray workers of the cluster at {a}"),
+        },
         if rows.is_empty() {
             String::new()
         } else {
@@ -65,9 +97,18 @@ pub fn run(root: &Path, family: &Path, options: Options) -> Result<()> {
         }
     );
     let started = std::time::Instant::now();
-    let fresh = run_streaming(&pool, root, &family, &partial, sensed, &rows)?;
+    let runner = match options.plant {
+        Plant::Kinematic => Runner::Kinematic(&pool),
+        Plant::Mujoco => Runner::Mujoco(super::sweep_mujoco::Workers {
+            output: &output,
+            jobs,
+            address: options.address.as_deref(),
+            keep_records: options.keep_records,
+        }),
+    };
+    let fresh = run_streaming(&runner, root, &family, &partial, &table, &rows)?;
     for (i, o) in fresh {
-        rows.insert(i + 1, (row(i + 1, &o, sensed), o));
+        rows.insert(i + 1, (table.row(i + 1, &o), o));
     }
     if rows.len() < family.cases.len() {
         eprintln!(
@@ -78,17 +119,29 @@ pub fn run(root: &Path, family: &Path, options: Options) -> Result<()> {
         );
         return Err(super::Interrupted.into());
     }
-    let table: String = header(sensed)
+    finish(&family, &output, &table, rows, started)
+}
+
+/// The whole table, its picture and summary from every run's row; an
+/// error below the family's pass rate.
+fn finish(
+    family: &Family,
+    output: &Path,
+    table: &Table,
+    rows: Rows,
+    started: std::time::Instant,
+) -> Result<()> {
+    let text: String = table.header()
         + &rows
             .values()
             .map(|(r, _)| format!("{r}\n"))
             .collect::<String>();
     let outcomes: Vec<Outcome> = rows.into_values().map(|(_, o)| o).collect();
-    snakecross::sim::log::write_atomic(&output.join("sweep.csv"), table.as_bytes())?;
-    std::fs::remove_file(&partial).ok();
+    snakecross::sim::log::write_atomic(&output.join("sweep.csv"), text.as_bytes())?;
+    std::fs::remove_file(output.join("sweep.csv.partial")).ok();
     picture(&output.join("sweep.svg"), &outcomes)
         .map_err(|e| anyhow::anyhow!("writing {}: {e}", output.join("sweep.svg").display()))?;
-    let text = summary(&family, &outcomes);
+    let text = summary(family, &outcomes);
     std::fs::write(output.join("summary.txt"), &text)?;
     print!("{text}");
     println!(
@@ -110,43 +163,96 @@ pub fn run(root: &Path, family: &Path, options: Options) -> Result<()> {
 
 type Rows = BTreeMap<usize, (String, Outcome)>;
 
+/// The table's columns: the kinematic sweep's, and with a physics plant
+/// the build each run was given (one column per figure the family draws).
+pub struct Table<'a> {
+    family: &'a Family,
+    sensed: bool,
+    builds: bool,
+}
+
+impl<'a> Table<'a> {
+    pub fn new(family: &'a Family, plant: Plant) -> Table<'a> {
+        Table {
+            family,
+            sensed: family.sensed(),
+            builds: plant == Plant::Mujoco,
+        }
+    }
+
+    fn build_columns(&self) -> usize {
+        if self.builds {
+            self.family.build_header().len()
+        } else {
+            0
+        }
+    }
+
+    /// The header line, with its newline.
+    pub fn header(&self) -> String {
+        let mut h = header(self.sensed);
+        if self.builds {
+            h.pop();
+            h += &format!(",{}\n", self.family.build_header().join(","));
+        }
+        h
+    }
+
+    /// Run `run`'s row (no newline).
+    pub fn row(&self, run: usize, o: &Outcome) -> String {
+        let mut r = row(run, o, self.sensed);
+        if self.builds {
+            r += &format!(",{}", self.family.build_cells(run).join(","));
+        }
+        r
+    }
+}
+
 /// The rows an interrupted sweep of this family left in `partial`, by run
 /// number (none if the file is missing or its header is another table's).
-fn resumed_rows(partial: &Path, family: &Family, sensed: bool) -> Rows {
+fn resumed_rows(partial: &Path, family: &Family, table: &Table) -> Rows {
     let Ok(text) = std::fs::read_to_string(partial) else {
         return Rows::new();
     };
     let mut lines = text.lines();
-    if lines.next().map(|h| format!("{h}\n")) != Some(header(sensed)) {
+    if lines.next().map(|h| format!("{h}\n")) != Some(table.header()) {
         return Rows::new();
     }
+    let sensed = table.sensed;
     lines
         .filter_map(|line| {
             let run: usize = line.split(',').next()?.parse().ok()?;
             let case = *family.cases.get(run.checked_sub(1)?)?;
-            let (_, o) = Outcome::from_row(line, case, sensed)?;
-            // a row of another draw of the family is not this run's
-            (row(run, &o, sensed)
-                .split(',')
-                .take(7)
-                .eq(line.split(',').take(7)))
-            .then(|| (run, (line.to_string(), o)))
+            let (_, o) = Outcome::from_row(line, case, sensed, table.build_columns())?;
+            // a row of another draw of the family (its terrain, or its
+            // build) is not this run's
+            let mine = split_csv(&table.row(run, &o));
+            let theirs = split_csv(line);
+            let build = 20 + 8 * usize::from(sensed);
+            (mine[..7] == theirs[..7] && mine[build..] == theirs[build..])
+                .then(|| (run, (line.to_string(), o)))
         })
         .collect()
 }
 
-/// Run the family's runs not in `kept` on `pool`, appending each row to
-/// `partial` as it finishes and showing the progress.
+/// Where the runs run.
+enum Runner<'a> {
+    Kinematic(&'a rayon::ThreadPool),
+    Mujoco(super::sweep_mujoco::Workers<'a>),
+}
+
+/// Run the family's runs not in `kept`, appending each row to `partial` as
+/// it finishes and showing the progress.
 fn run_streaming(
-    pool: &rayon::ThreadPool,
+    runner: &Runner,
     root: &Path,
     family: &Family,
     partial: &Path,
-    sensed: bool,
+    table: &Table,
     kept: &Rows,
 ) -> Result<Vec<(usize, Outcome)>> {
     let mut file = std::fs::File::create(partial)?;
-    file.write_all(header(sensed).as_bytes())?;
+    file.write_all(table.header().as_bytes())?;
     for (r, _) in kept.values() {
         writeln!(file, "{r}")?;
     }
@@ -163,7 +269,7 @@ fn run_streaming(
     bar.set_message(format!("{passed} passed"));
     let written = |i: usize, o: &Outcome| {
         let mut s = state.lock().expect("no writer panicked");
-        let line = row(i + 1, o, sensed);
+        let line = table.row(i + 1, o);
         // a row that cannot be written only loses the resume of that run
         let _ = writeln!(s.0, "{line}").and_then(|()| s.0.flush());
         s.1 += o.passed() as usize;
@@ -179,7 +285,12 @@ fn run_streaming(
         }
     };
     let kept_runs = |i: usize| kept.contains_key(&(i + 1));
-    let fresh = pool.install(|| run_cases(family, root, &kept_runs, &written))?;
+    let fresh = match runner {
+        Runner::Kinematic(pool) => {
+            pool.install(|| run_cases(family, root, &kept_runs, &written))?
+        }
+        Runner::Mujoco(workers) => workers.run(family, root, &kept_runs, &written)?,
+    };
     bar.finish_and_clear();
     Ok(fresh)
 }
@@ -199,7 +310,7 @@ fn only(root: &Path, family: &Family, output: &Path, k: usize) -> Result<()> {
 }
 
 /// `--write-scenarios`: every run's scenario file into `output`, nothing run
-/// (for another plant: `physics/ensemble.py --family`).
+/// (for another plant; each with its drawn build under `[plant]`).
 pub fn write_scenarios(family: &Family, output: &Path) -> Result<()> {
     for k in 1..=family.cases.len() {
         write_scenario(family, output, k)?;
@@ -215,7 +326,7 @@ pub fn write_scenarios(family: &Family, output: &Path) -> Result<()> {
 
 /// Run `k`'s scenario file, `OUTPUT/runNNN.toml`, with a header saying
 /// what it is and how to run it.
-fn write_scenario(family: &Family, output: &Path, k: usize) -> Result<PathBuf> {
+pub fn write_scenario(family: &Family, output: &Path, k: usize) -> Result<PathBuf> {
     let case = &family.cases[k - 1];
     let (_, text) = family.scenario_text(k - 1, case)?;
     std::fs::create_dir_all(output)?;

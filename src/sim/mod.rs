@@ -5,6 +5,7 @@ pub mod clearance;
 pub mod faults;
 pub mod log;
 pub mod metrics;
+pub mod physical;
 pub mod plant;
 pub mod plot;
 pub mod plot_judged;

@@ -123,3 +123,31 @@ pub fn read(sc: &Scenario, path: &Path) -> Result<Record> {
     }
     Ok(record)
 }
+
+/// A record judged as `report` judges it: its metrics (from the logged
+/// pose with the body model) and its verdict on the scenario's physics bars.
+pub struct Judged {
+    pub record: Record,
+    pub metrics: super::metrics::Metrics,
+    pub verdict: super::verdict::Verdict,
+}
+
+/// Read and judge the record at `path` of scenario `sc`.
+pub fn judge(sc: &Scenario, path: &Path) -> Result<Judged> {
+    let record = read(sc, path)?;
+    let t = &sc.setup.terrain;
+    let front = FrontPlane::new(t.p_front, t.theta_front);
+    let settle = super::metrics::settle_time(&sc.setup.params);
+    let metrics = super::metrics::measure(&sc.setup.geometry, &front, &record.rows, settle);
+    let verdict = super::verdict::judge(
+        &metrics,
+        &record.ended,
+        &sc.physics_bars,
+        sc.setup.geometry.joint_limit,
+    );
+    Ok(Judged {
+        record,
+        metrics,
+        verdict,
+    })
+}

@@ -210,7 +210,7 @@ impl FamilyResult {
 }
 
 /// The cells of one CSV line; a quoted cell may hold commas.
-pub(crate) fn split_csv(line: &str) -> Vec<String> {
+pub fn split_csv(line: &str) -> Vec<String> {
     let mut cells = vec![String::new()];
     let mut quoted = false;
     for c in line.chars() {

@@ -7,6 +7,7 @@
 //! fields marked optional in `scenarios/condition1.toml`.
 
 use super::faults::Faults;
+use super::physical::PlantFile;
 use super::plant::Plant;
 use super::verdict::{Bars, BarsFile};
 use crate::sensor::SensorConfig;
@@ -40,6 +41,9 @@ struct ScenarioFile {
     bars: BarsFile,
     #[serde(default)]
     physics_bars: BarsFile,
+    /// A physics plant's build of the robot (its defaults: the reference robot's).
+    #[serde(default)]
+    plant: PlantFile,
 }
 
 #[derive(Deserialize)]
@@ -108,6 +112,10 @@ pub struct Scenario {
     /// The bars a kinematic run of it is judged by, and a physics plant's record.
     pub bars: Bars,
     pub physics_bars: Bars,
+    /// The physical figures a physics plant builds the robot with, where
+    /// they differ from the defaults ([`super::physical`]); the controller
+    /// never sees them.
+    pub plant: PlantFile,
 }
 
 impl Scenario {
@@ -128,6 +136,42 @@ impl Scenario {
             "simulation": self.simulation,
             "faults": self.faults,
             "sensor": self.setup.sensor,
+            "plant": self.plant_resolved(),
+        })
+    }
+
+    /// The build a physics plant gives the robot: every figure of
+    /// [`super::physical::FIGURES`] (the scenario's `[plant]` value, else
+    /// the default; the wheel track the robot file's), every link's and
+    /// wheel's mass (the `[plant]`'s, else the robot file's).
+    pub fn plant_resolved(&self) -> serde_json::Value {
+        let g = &self.setup.geometry;
+        let figures: serde_json::Map<String, serde_json::Value> = super::physical::FIGURES
+            .iter()
+            .map(|f| {
+                let default = if f.name == "wheel_track" {
+                    g.wheel_track
+                } else {
+                    f.default
+                };
+                let v = self.plant.figures.get(f.name).copied().unwrap_or(default);
+                (f.name.to_string(), v.into())
+            })
+            .collect();
+        let links = self
+            .plant
+            .link_masses
+            .clone()
+            .unwrap_or_else(|| g.link_masses.clone());
+        let wheels = self
+            .plant
+            .wheel_masses
+            .clone()
+            .unwrap_or_else(|| vec![g.wheel_mass; 2 * g.wheels]);
+        serde_json::json!({
+            "figures": figures,
+            "link_masses": links,
+            "wheel_masses": wheels,
         })
     }
 
@@ -179,6 +223,9 @@ impl Scenario {
         raw.physics_bars
             .check("physics_bars")
             .map_err(|(k, r)| at(&k, r))?;
+        raw.plant
+            .check(setup.geometry.wheels)
+            .map_err(|(k, r)| at(&k, r))?;
         let name = Path::new(file)
             .file_stem()
             .and_then(|s| s.to_str())
@@ -196,6 +243,7 @@ impl Scenario {
             faults: raw.faults,
             bars: raw.bars.over(Bars::kinematic()),
             physics_bars: raw.physics_bars.over(Bars::physics()),
+            plant: raw.plant,
         })
     }
 }

@@ -8,6 +8,7 @@
 
 use super::faults::Noise;
 use super::metrics::Metrics;
+use super::physical::{BuildRanges, FIGURES, PlantFile, build_seed};
 use super::run::{RunOptions, run};
 use super::scenario::Scenario;
 use super::sensing::{EstimateError, EstimateRow};
@@ -32,6 +33,9 @@ struct FamilyFile {
     draw: Option<Ranges>,
     #[serde(default)]
     terrain: Vec<Case>,
+    /// The physics plant's build of each run, drawn per run (docs/physics.md).
+    #[serde(default)]
+    plant: BuildRanges,
 }
 
 /// The ranges a family draws from, uniformly (`[low, high]` each).
@@ -103,6 +107,11 @@ pub struct Family {
     pub cases: Vec<Case>,
     /// The scenario has a range sensor (its table then has the estimate's columns).
     sensed: bool,
+    /// What the family's `[plant]` draws, and each run's build (its
+    /// scenario's own `[plant]` where the family draws nothing).
+    pub build_ranges: BuildRanges,
+    pub builds: Vec<PlantFile>,
+    seed: u64,
 }
 
 fn draw(r: &Ranges, noise: &mut Noise) -> Case {
@@ -211,7 +220,11 @@ impl Family {
             pass_rate: raw.pass_rate,
             cases,
             sensed: false,
+            build_ranges: raw.plant.clone(),
+            builds: Vec::new(),
+            seed: raw.seed,
         };
+        raw.plant.check().map_err(|(k, m)| at(&k, m))?;
         // every case must make a valid scenario before anything runs; a
         // refusal names the family's key that made the case
         let listed = raw.terrain.len();
@@ -241,8 +254,64 @@ impl Family {
                 )
             })?;
             family.sensed = sc.setup.sensor.is_some();
+            let g = &sc.setup.geometry;
+            let build = raw.plant.draw(
+                build_seed(raw.seed, i + 1),
+                &sc.plant,
+                &g.link_masses,
+                g.wheel_mass,
+            );
+            build
+                .check(g.wheels)
+                .map_err(|(k, m)| at("plant", format!("run {}'s build: `{k}` {m}", i + 1)))?;
+            family.builds.push(build);
         }
         Ok(family)
+    }
+
+    /// The seed run `k`'s build is drawn with ([`build_seed`]).
+    pub fn build_seed(&self, k: usize) -> u64 {
+        build_seed(self.seed, k)
+    }
+
+    /// The build columns' names for the table of a physics plant: the
+    /// build seed, each figure the family's `[plant]` sets (with the
+    /// damping where it follows a drawn stiffness, and the wheel's shape),
+    /// the body's mass where the masses are drawn.
+    pub fn build_header(&self) -> Vec<String> {
+        let r = &self.build_ranges;
+        let mut names = vec!["build_seed".to_string()];
+        for f in &FIGURES {
+            let derived = (f.name == "servo_damping" && r.figures.contains_key("servo_stiffness"))
+                || (f.name == "wheel_cylinder" && r.wheel_cylinder_share.is_some());
+            if r.figures.contains_key(f.name) || derived {
+                names.push(f.name.to_string());
+            }
+        }
+        if r.mass_scale.is_some() {
+            names.push("mass_kg".into());
+        }
+        names
+    }
+
+    /// Run `k`'s cells under [`Family::build_header`].
+    pub fn build_cells(&self, k: usize) -> Vec<String> {
+        let b = &self.builds[k - 1];
+        self.build_header()
+            .iter()
+            .map(|name| match name.as_str() {
+                "build_seed" => self.build_seed(k).to_string(),
+                "mass_kg" => {
+                    let links: f64 = b.link_masses.iter().flatten().sum();
+                    let wheels: f64 = b.wheel_masses.iter().flatten().sum();
+                    format!("{:.4}", links + wheels)
+                }
+                figure => b
+                    .figures
+                    .get(figure)
+                    .map_or(String::new(), |v| format!("{v:.6}")),
+            })
+            .collect()
     }
 
     /// The family's scenario with the terrain and start of `case`: the head
@@ -285,6 +354,14 @@ impl Family {
         initial.insert("head".into(), floats(&[0.0, 0.0]));
         initial.insert("heading".into(), toml::Value::Float(heading));
         table.insert("initial".into(), initial.into());
+        // the run's build, where the family draws one (before it is drawn,
+        // while the family is being read, the scenario's own)
+        if let Some(build) = self.builds.get(index)
+            && !self.build_ranges.is_empty()
+        {
+            let plant = toml::Value::try_from(build).expect("a build serialises");
+            table.insert("plant".into(), plant);
+        }
         let text = toml::to_string(&table).expect("a TOML table serialises");
         Ok((label, text))
     }
@@ -310,6 +387,18 @@ pub struct Outcome {
 impl Outcome {
     pub fn passed(&self) -> bool {
         self.failed.is_empty()
+    }
+
+    /// A run whose plant failed before it recorded anything judged: it
+    /// did not cross, and its ending says why.
+    pub fn plant_failed(case: Case, why: &str) -> Outcome {
+        Outcome {
+            case,
+            ended: format!("the plant failed: {why}"),
+            metrics: Metrics::default(),
+            failed: vec!["crossed"],
+            estimate: None,
+        }
     }
 }
 
@@ -377,6 +466,29 @@ fn run_case(family: &Family, root: &Path, i: usize, case: &Case) -> anyhow::Resu
         ended: result.ended,
         metrics: result.metrics,
         failed,
+        estimate,
+    })
+}
+
+/// The outcome of case `i` of `family` from a physics plant's record at
+/// `record`: judged on the scenario's physics bars, as `report` judges it.
+pub fn physics_outcome(
+    family: &Family,
+    root: &Path,
+    i: usize,
+    record: &Path,
+) -> anyhow::Result<Outcome> {
+    let sc = family.scenario(i, &family.cases[i], root)?;
+    let judged = super::record::judge(&sc, record)?;
+    let estimate = sc.setup.sensor.is_some().then(|| {
+        let rows = super::sensing::rows_of(&sc, &judged.record.rows);
+        estimate_figures(&rows)
+    });
+    Ok(Outcome {
+        case: family.cases[i],
+        ended: judged.record.ended,
+        metrics: judged.metrics,
+        failed: judged.verdict.failed(),
         estimate,
     })
 }
@@ -482,9 +594,14 @@ impl Outcome {
     /// The outcome a table row records, for the run of `case`: the figures
     /// the summary and the picture use, as the row rounds them (a resumed
     /// sweep's earlier runs). `None` for a row this table did not write.
-    pub fn from_row(line: &str, case: Case, sensed: bool) -> Option<(usize, Outcome)> {
+    pub fn from_row(
+        line: &str,
+        case: Case,
+        sensed: bool,
+        extra: usize,
+    ) -> Option<(usize, Outcome)> {
         let cells = super::result::split_csv(line);
-        if cells.len() != 20 + if sensed { 8 } else { 0 } {
+        if cells.len() != 20 + if sensed { 8 } else { 0 } + extra {
             return None;
         }
         let number = |i: usize| cells[i].parse::<f64>().ok();
@@ -697,6 +814,9 @@ mod tests {
             pass_rate: 1.0,
             cases: vec![],
             sensed: false,
+            build_ranges: BuildRanges::default(),
+            builds: vec![],
+            seed: 0,
         };
         let case = Case {
             height: -0.05,
