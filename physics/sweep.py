@@ -35,9 +35,12 @@ def run_one(scenario, out):
     sys.path.insert(0, HERE)
     import mujoco_plant as mp
 
+    import time
+
     args = mp.build_parser().parse_args([scenario, "--out", out, "--quiet", "--no-report"])
+    started = time.perf_counter()
     _, record = mp.run(args)
-    return os.path.abspath(record)
+    return os.path.abspath(record), time.perf_counter() - started
 
 
 def main():
@@ -64,7 +67,9 @@ def main():
             done, _ = ray.wait(list(pending), num_returns=1)
             k = pending.pop(done[0])
             try:
-                line = {"run": k, "record": ray.get(done[0])}
+                record, wall = ray.get(done[0])
+                line = {"run": k, "record": record}
+                print(f"run {k}: {wall:.1f} s wall", file=sys.stderr, flush=True)
             except Exception as e:  # a worker's failure is that run's, not the sweep's
                 line = {"run": k, "error": str(e).strip().splitlines()[-1]}
             print(json.dumps(line), flush=True)

@@ -405,7 +405,10 @@ fn the_limit_watchdog_stops_a_run_driving_at_its_limits() {
         }
         best
     };
-    let (_, summary, log) = judged_run("watchdog", scenario, terrain, None);
+    // the departure watchdog off: the head of this stuck run is off its
+    // target too, and that watchdog would stop it first
+    let departure = Some("departure_watchdog");
+    let (_, summary, log) = judged_run("watchdog", scenario, terrain, departure);
     assert!(
         summary.contains("the limit watchdog stopped the robot at t = "),
         "{summary}"
@@ -413,10 +416,82 @@ fn the_limit_watchdog_stops_a_run_driving_at_its_limits() {
     assert!(flagged(&log, "rule_limit_watchdog") > 0);
     // at dt = 0.05 s, 5 s is 100 cycles
     assert!(longest_bound(&log) <= 101, "{}", longest_bound(&log));
-    let (_, summary, off) = judged_run("watchdog", scenario, terrain, Some("limit_watchdog"));
+    let both = Some("limit_watchdog,departure_watchdog");
+    let (_, summary, off) = judged_run("watchdog", scenario, terrain, both);
     assert!(!summary.contains("limit watchdog"), "{summary}");
     assert_eq!(flagged(&off, "rule_limit_watchdog"), 0);
     assert!(longest_bound(&off) > 1000, "{}", longest_bound(&off));
+}
+
+/// The departure watchdog (docs/deviations.md): a wheel sliding sideways
+/// while the robot straddles (a fault the model has no term for) pushes the
+/// head off its target; the robot is stopped 2 s after the head is more
+/// than 0.1 m off, the summary and the flag say why, and every later
+/// command is zero. Without it the robot drives on, the head metres off.
+#[test]
+fn the_departure_watchdog_stops_a_robot_whose_head_left_its_target() {
+    let run = |off: Option<&str>| {
+        let dir = std::env::temp_dir().join(format!(
+            "snakecross-departure-{}-{}",
+            off.unwrap_or("all"),
+            std::process::id()
+        ));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut text = std::fs::read_to_string(root().join("scenarios/condition1.toml")).unwrap();
+        text.push_str(
+            "\n[faults]\nslip_wheel = 9\nslip_start = 150.0\nslip_duration = 30.0\nslip_speed = 0.1\n",
+        );
+        if let Some(rule) = off {
+            text.push_str(&format!("\n[controller.rules]\n{rule} = false\n"));
+        }
+        let scenario = dir.join("slip.toml");
+        std::fs::write(&scenario, text).unwrap();
+        let out = dir.join("out");
+        let o = Command::new(env!("CARGO_BIN_EXE_snakecross"))
+            .args(["run", scenario.to_str().unwrap(), "--report-only", "--out"])
+            .arg(&out)
+            .current_dir(root())
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let read = |f: &str| std::fs::read_to_string(out.join(f)).unwrap();
+        (read("summary.txt"), read("log.csv"))
+    };
+    let (summary, log) = run(None);
+    assert!(
+        summary.contains("the departure watchdog stopped the robot at t = "),
+        "{summary}"
+    );
+    let mut lines = log.lines().filter(|l| !l.starts_with('#'));
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (flag, halted) = (col("rule_departure_watchdog"), col("halted_at_s"));
+    let (x, xd, y, yd) = (col("x_h_m"), col("x_hd_m"), col("y_h_m"), col("y_hd_m"));
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    let first = rows
+        .iter()
+        .position(|r| r[flag] == "1")
+        .expect("the watchdog acted");
+    // the head had been more than 0.1 m off for the 2 s (10 cycles) before
+    let off = |r: &Vec<&str>| {
+        let f = |c: usize| r[c].parse::<f64>().unwrap();
+        (f(x) - f(xd)).hypot(f(y) - f(yd))
+    };
+    assert!(rows[first - 10..=first].iter().all(|r| off(r) > 0.1));
+    assert!(off(&rows[first - 11]) <= 0.1);
+    // from then on: stopped, flagged, every joint rate zero
+    let rates: Vec<usize> = (0..header.len())
+        .filter(|&i| header[i].starts_with("psi_dot_"))
+        .collect();
+    assert!(rates.len() == 17);
+    for r in &rows[first..] {
+        assert_eq!(r[flag], "1");
+        assert_eq!(r[halted], rows[first][halted]);
+        assert!(rates.iter().all(|&i| r[i].parse::<f64>().unwrap() == 0.0));
+    }
+    let (summary, log) = run(Some("departure_watchdog"));
+    assert!(!summary.contains("departure watchdog"), "{summary}");
+    assert_eq!(flagged(&log, "rule_departure_watchdog"), 0);
 }
 
 /// The regression test of `rules` on one terrain: with every rule on the
@@ -447,15 +522,19 @@ fn judged_run(
     terrain: &str,
     off: Option<&str>,
 ) -> (bool, String, String) {
-    let tag = off.unwrap_or("all");
+    // `off`: the rules switched off, comma-separated
+    let tag = off.unwrap_or("all").replace(',', "-");
     let dir = std::env::temp_dir().join(format!(
         "snakecross-rules-{name}-{tag}-{}",
         std::process::id()
     ));
     std::fs::create_dir_all(&dir).unwrap();
     let mut text = std::fs::read_to_string(root().join(scenario)).unwrap();
-    if let Some(rule) = off {
-        text.push_str(&format!("\n[controller.rules]\n{rule} = false\n"));
+    if let Some(rules) = off {
+        text.push_str("\n[controller.rules]\n");
+        for rule in rules.split(',') {
+            text.push_str(&format!("{rule} = false\n"));
+        }
     }
     let copy = dir.join("scenario.toml");
     std::fs::write(&copy, text).unwrap();

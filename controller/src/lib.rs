@@ -105,6 +105,8 @@ pub struct Controller<R, const N: usize, const NJ: usize, const MC: usize> {
     last_head: Option<([f64; 3], f64)>,
     /// The limit watchdog ([`rules::limit_watchdog`]).
     watchdog: rules::limit_watchdog::Watchdog,
+    /// The departure watchdog ([`rules::departure_watchdog`]).
+    departure: rules::limit_watchdog::Watchdog,
 }
 
 impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>
@@ -133,6 +135,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             trend: MarginTrend::default(),
             last_head: None,
             watchdog: Default::default(),
+            departure: Default::default(),
         })
     }
 
@@ -247,18 +250,42 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
                 .filter(|_| p.rules.support_governor);
             cmd.status.rules.support_governor |= self.phase.govern(&p, margin, sideways);
         }
-        if p.rules.limit_watchdog && !cmd.status.warming_up {
-            let bound = cmd.status.angle_limited || cmd.status.speed_limited;
-            if let Some(at) = self.watchdog.watch(m.t, bound) {
-                // the command given is zero: no limit bound it
-                cmd.psi_dot = [0.0; NJ];
-                (cmd.status.speed_limited, cmd.status.angle_limited) = (false, false);
-                cmd.status.halted = Some(at);
-                cmd.status.rules.limit_watchdog = true;
-            }
+        if !cmd.status.warming_up {
+            self.watch(&p, m.t, &mut cmd);
         }
         self.observer.commanded(cmd.psi_dot);
         Ok(cmd)
+    }
+
+    /// The watchdogs: the limits binding without a break, the head off its
+    /// target. Once one has stopped the robot, every command is zero.
+    fn watch(&mut self, p: &Params, t: f64, cmd: &mut Command<NJ>) {
+        use rules::departure_watchdog::{DEPARTURE_PATIENCE, departed};
+        use rules::limit_watchdog::LIMIT_PATIENCE;
+        let s = &cmd.status;
+        let bound = s.angle_limited || s.speed_limited;
+        let off = s.phase != Phase::HeadAdaptive && departed(s.w_h, s.w_hd);
+        let limits =
+            p.rules.limit_watchdog && self.watchdog.watch(t, bound, LIMIT_PATIENCE).is_some();
+        let departure = p.rules.departure_watchdog
+            && self.departure.watch(t, off, DEPARTURE_PATIENCE).is_some();
+        let halted = match (limits, departure) {
+            (false, false) => return,
+            // the one that stopped it first says why
+            (true, true) => self.watchdog.halted_at() <= self.departure.halted_at(),
+            (limits, _) => limits,
+        };
+        let at = if halted {
+            self.watchdog.halted_at()
+        } else {
+            self.departure.halted_at()
+        };
+        // the command given is zero: no limit bound it
+        cmd.psi_dot = [0.0; NJ];
+        (cmd.status.speed_limited, cmd.status.angle_limited) = (false, false);
+        cmd.status.halted = at;
+        cmd.status.rules.limit_watchdog = halted;
+        cmd.status.rules.departure_watchdog = !halted;
     }
 
     /// The phases' part of the cycle: the present phase's handler, and the

@@ -168,9 +168,10 @@ record! {
         /// plane, which keeps wheel 1 above it (the front tilt rule) \[rad\];
         /// 0 where none is needed.
         pub front_tilt: f64 => ["front_tilt_rad"],
-        /// When the limit watchdog stopped the robot \[s\]
-        /// ([`crate::rules::limit_watchdog`]): from then on every command is
-        /// zero; none while it runs.
+        /// When a watchdog stopped the robot \[s\] (the limit watchdog,
+        /// [`crate::rules::limit_watchdog`], or the departure watchdog,
+        /// [`crate::rules::departure_watchdog`]: `rules` says which): from
+        /// then on every command is zero; none while it runs.
         pub halted: Option<f64> => ["halted_at_s"],
         /// Which of the rules this project adds to the paper's law acted
         /// this cycle ([`RulesActed`]; their switches are [`crate::params::Rules`]).
@@ -185,6 +186,7 @@ record! {
             "rule_rolled_edge",
             "rule_no_lift_while_hanging",
             "rule_limit_watchdog",
+            "rule_departure_watchdog",
         ],
     }
 }
@@ -220,6 +222,9 @@ record! {
         pub no_lift_while_hanging: bool => ["no_lift_while_hanging"],
         /// The limit watchdog has stopped the robot (every cycle from then on).
         pub limit_watchdog: bool => ["limit_watchdog"],
+        /// The departure watchdog has stopped the robot: its head left its
+        /// target (every cycle from then on).
+        pub departure_watchdog: bool => ["departure_watchdog"],
     }
 }
 

@@ -211,6 +211,9 @@ pub struct Rules {
     /// The robot stopped once the joint limits have bound the command
     /// without a break for 5 s (`rules::limit_watchdog`).
     pub limit_watchdog: bool,
+    /// The robot stopped once the head has been more than 0.1 m from its
+    /// target for 2 s (`rules::departure_watchdog`).
+    pub departure_watchdog: bool,
 }
 
 impl Rules {
@@ -226,6 +229,7 @@ impl Rules {
         rolled_edge: true,
         no_lift_while_hanging: true,
         limit_watchdog: true,
+        departure_watchdog: true,
     };
 
     /// Every rule off: the paper's law alone.
@@ -240,6 +244,7 @@ impl Rules {
         rolled_edge: false,
         no_lift_while_hanging: false,
         limit_watchdog: false,
+        departure_watchdog: false,
     };
 }
 

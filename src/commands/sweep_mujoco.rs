@@ -91,6 +91,23 @@ impl Workers<'_> {
             )
         })?;
         let stdout = child.stdout.take().expect("stdout is piped");
+        // Ctrl-C reaches the workers with the terminal's process group; a
+        // stop signalled to this process alone is passed on to them
+        let pid = nix::unistd::Pid::from_raw(child.id() as i32);
+        let finished = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let watcher = {
+            let finished = finished.clone();
+            std::thread::spawn(move || {
+                use std::sync::atomic::Ordering::Relaxed;
+                while !finished.load(Relaxed) {
+                    if snakecross::sim::run::STOP.load(Relaxed) {
+                        let _ = nix::sys::signal::kill(pid, nix::sys::signal::Signal::SIGINT);
+                        return;
+                    }
+                    std::thread::sleep(std::time::Duration::from_millis(100));
+                }
+            })
+        };
         let mut fresh = Vec::new();
         for line in std::io::BufReader::new(stdout).lines() {
             let line = line.context("reading the worker script's output")?;
@@ -117,6 +134,8 @@ impl Workers<'_> {
             fresh.push((i, outcome));
         }
         let status = child.wait()?;
+        finished.store(true, std::sync::atomic::Ordering::Relaxed);
+        let _ = watcher.join();
         let stopped = snakecross::sim::run::STOP.load(std::sync::atomic::Ordering::Relaxed);
         if !status.success() && !stopped && fresh.len() < todo.len() {
             bail!(

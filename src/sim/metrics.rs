@@ -102,8 +102,10 @@ pub struct Metrics {
     pub last_stretch: Option<LastStretch>,
     /// Time of the last logged cycle \[s\].
     pub t_end: f64,
-    /// When the limit watchdog stopped the robot \[s\], if it did.
+    /// When a watchdog stopped the robot \[s\], if one did, and whether it
+    /// was the departure watchdog (the head off its target; else the limits).
     pub halted_at: Option<f64>,
+    pub halted_by_departure: bool,
     /// When the controller entered the final phase on the front plane.
     pub reached_front_at: Option<f64>,
     /// At the last cycle, every wheel is over the front plane and within 2 mm of resting on it.
@@ -220,7 +222,10 @@ pub fn measure(g: &Geometry, front: &FrontPlane<f64>, rows: &[Row], settle_time:
         }
         stretch.add(row);
         m.t_end = row.t;
-        m.halted_at = m.halted_at.or(s.halted);
+        if m.halted_at.is_none() && s.halted.is_some() {
+            m.halted_at = s.halted;
+            m.halted_by_departure = s.rules.departure_watchdog;
+        }
         if s.phase == Phase::OnFront && m.reached_front_at.is_none() {
             m.reached_front_at = Some(row.t);
         }
@@ -526,11 +531,24 @@ impl Metrics {
             }
             None => {
                 s += "reached the front plane: NO";
-                if let Some(t) = self.halted_at {
-                    s += &format!(
-                        "; the limit watchdog stopped the robot at t = {t:.1} s (the joint limits had bound every command for {:.0} s)",
-                        controller::rules::limit_watchdog::LIMIT_PATIENCE
-                    );
+                match (self.halted_at, self.halted_by_departure) {
+                    (Some(t), false) => {
+                        s += &format!(
+                            "; the limit watchdog stopped the robot at t = {t:.1} s (the joint limits had bound every command for {:.0} s)",
+                            controller::rules::limit_watchdog::LIMIT_PATIENCE
+                        )
+                    }
+                    (Some(t), true) => {
+                        use controller::rules::departure_watchdog::{
+                            DEPARTURE, DEPARTURE_PATIENCE,
+                        };
+                        s += &format!(
+                            "; the departure watchdog stopped the robot at t = {t:.1} s (the head had been more than {:.0} mm from its target for {:.0} s: the world no longer moved as the model)",
+                            DEPARTURE * 1e3,
+                            DEPARTURE_PATIENCE
+                        )
+                    }
+                    (None, _) => {}
                 }
                 match &self.last_stretch {
                     Some(stretch) => s += &format!("; {}\n", stretch.text(self.t_end)),

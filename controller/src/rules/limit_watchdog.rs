@@ -28,19 +28,27 @@ pub struct Watchdog {
 }
 
 impl Watchdog {
-    /// Watch the cycle at `t` whose command the limits `bound` (or not):
-    /// the time the robot was stopped, once it is.
-    pub fn watch(&mut self, t: f64, bound: bool) -> Option<f64> {
+    /// Watch the cycle at `t` in which the watched condition holds
+    /// (`bound`) or not: the time the robot was stopped, once the condition
+    /// has held for `patience` without a break. The limit watchdog's
+    /// condition is the limits binding, with [`LIMIT_PATIENCE`]; the
+    /// departure watchdog's the head off its target.
+    pub fn watch(&mut self, t: f64, bound: bool, patience: f64) -> Option<f64> {
         if self.halted_at.is_none() {
             if bound {
                 let since = *self.bound_since.get_or_insert(t);
-                if t - since >= LIMIT_PATIENCE {
+                if t - since >= patience {
                     self.halted_at = Some(t);
                 }
             } else {
                 self.bound_since = None;
             }
         }
+        self.halted_at
+    }
+
+    /// When the robot was stopped, if it was.
+    pub fn halted_at(&self) -> Option<f64> {
         self.halted_at
     }
 }
@@ -54,15 +62,15 @@ mod tests {
         let mut w = Watchdog::default();
         // bound for 4.9 s, a free cycle, then bound again: the stretch restarts
         for k in 0..50 {
-            assert_eq!(w.watch(0.1 * k as f64, true), None);
+            assert_eq!(w.watch(0.1 * k as f64, true, LIMIT_PATIENCE), None);
         }
-        assert_eq!(w.watch(5.0, false), None);
+        assert_eq!(w.watch(5.0, false, LIMIT_PATIENCE), None);
         for k in 0..50 {
-            assert_eq!(w.watch(5.1 + 0.1 * k as f64, true), None);
+            assert_eq!(w.watch(5.1 + 0.1 * k as f64, true, LIMIT_PATIENCE), None);
         }
-        let halted = w.watch(10.1, true);
+        let halted = w.watch(10.1, true, LIMIT_PATIENCE);
         assert_eq!(halted, Some(10.1));
         // and it stays stopped, limits or not
-        assert_eq!(w.watch(11.0, false), halted);
+        assert_eq!(w.watch(11.0, false, LIMIT_PATIENCE), halted);
     }
 }

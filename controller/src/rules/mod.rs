@@ -18,6 +18,7 @@
 //! constant beside the rule, documented there.
 
 pub(crate) mod corner_floor;
+pub mod departure_watchdog;
 pub(crate) mod floor;
 pub(crate) mod front_tilt;
 pub(crate) mod head_floor;
