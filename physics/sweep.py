@@ -57,7 +57,8 @@ def main():
     if a.address:
         ray.init(address=a.address, log_to_driver=False)
     else:
-        ray.init(num_cpus=a.jobs, include_dashboard=False, log_to_driver=False)
+        # "local": a Ray instance of its own, never one another sweep started
+        ray.init(address="local", num_cpus=a.jobs, include_dashboard=False, log_to_driver=False)
     pending = {}
     for k in runs:
         scenario = os.path.abspath(os.path.join(a.scenarios, f"run{k:03}.toml"))
