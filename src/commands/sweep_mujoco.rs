@@ -119,7 +119,11 @@ impl Workers<'_> {
             };
             let outcome = match (f.record, f.error) {
                 (Some(record), None) => {
-                    let o = physics_outcome(family, root, i, &record)?;
+                    // a record that cannot be judged is that run's failure,
+                    // not the sweep's: the workers go on
+                    let o = physics_outcome(family, root, i, &record).unwrap_or_else(|e| {
+                        Outcome::plant_failed(family.cases[i], &format!("its record: {e:#}"))
+                    });
                     if !self.keep_records {
                         std::fs::remove_file(&record).ok();
                     }
