@@ -307,7 +307,6 @@ class Plant:
                 self.wheel_of_pair[ground, geom] = self.wheel_of_pair[geom, ground] = wheel
             for geom, j in self.housings.items():
                 self.housing_of_pair[ground, geom] = self.housing_of_pair[geom, ground] = j
-        self.wheel_body_ids = np.array(self.wheel_bodies)
         self.target = np.array(desc["initial"]["psi"], dtype=float)
         self.rate = np.zeros(nj)
         for j, q in enumerate(self.target):

@@ -269,23 +269,23 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             p.rules.limit_watchdog && self.watchdog.watch(t, bound, LIMIT_PATIENCE).is_some();
         let departure = p.rules.departure_watchdog
             && self.departure.watch(t, off, DEPARTURE_PATIENCE).is_some();
-        let halted = match (limits, departure) {
+        // the watchdog that stopped the robot first says why
+        let by_limits = match (limits, departure) {
             (false, false) => return,
-            // the one that stopped it first says why
             (true, true) => self.watchdog.halted_at() <= self.departure.halted_at(),
             (limits, _) => limits,
         };
-        let at = if halted {
-            self.watchdog.halted_at()
+        let stopped_by = if by_limits {
+            &self.watchdog
         } else {
-            self.departure.halted_at()
+            &self.departure
         };
         // the command given is zero: no limit bound it
         cmd.psi_dot = [0.0; NJ];
         (cmd.status.speed_limited, cmd.status.angle_limited) = (false, false);
-        cmd.status.halted = at;
-        cmd.status.rules.limit_watchdog = halted;
-        cmd.status.rules.departure_watchdog = !halted;
+        cmd.status.halted = stopped_by.halted_at();
+        cmd.status.rules.limit_watchdog = by_limits;
+        cmd.status.rules.departure_watchdog = !by_limits;
     }
 
     /// The phases' part of the cycle: the present phase's handler, and the
