@@ -107,170 +107,25 @@ def physical_figures_help():
     )
 
 
-def rot_front(theta):
-    """R_f = Rz(yaw) Ry(pitch) Rx(roll) of (1)."""
-    roll, pitch, yaw = theta
-    cr, sr, cp, sp, cy, sy = (
-        math.cos(roll),
-        math.sin(roll),
-        math.cos(pitch),
-        math.sin(pitch),
-        math.cos(yaw),
-        math.sin(yaw),
-    )
-    rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
-    ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
-    rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
-    return rz @ ry @ rx
-
-
-def quat_of(r):
-    q = np.zeros(4)
-    mujoco.mju_mat2Quat(q, np.asarray(r, dtype=float).reshape(9))
-    return q
-
-
-def fmt(v):
-    return " ".join(repr(float(x)) for x in v)
-
-
-def terrain_xml(terrain, phys):
-    """The rear ground up to the vertical plane through the edge, and the
-    step as a solid block: below the front plane and beyond its edge."""
-    p = np.array(terrain["p_front"], dtype=float)
-    rf = rot_front(terrain["theta_front"])
-    length, depth = phys.block_length, 2.0
-    # block: x_f in [0, length], y_f in [-length/2, length/2], below the front plane
-    centre = p + rf @ np.array([length / 2, 0.0, -depth / 2])
-    block = (
-        f'<geom name="step" type="box" size="{length / 2} {length / 2} {depth / 2}" '
-        f'pos="{fmt(centre)}" quat="{fmt(quat_of(rf))}" class="terrain"/>'
-    )
-    # rear ground: top at z = 0, its front face the vertical plane through the edge
-    edge = rf @ np.array([0.0, 1.0, 0.0])
-    ahead = np.array([edge[1], -edge[0], 0.0])  # horizontal, across the edge
-    if np.dot(ahead, rf @ np.array([1.0, 0.0, 0.0])) < 0:
-        ahead = -ahead
-    ahead /= np.linalg.norm(ahead)
-    yaw = math.atan2(ahead[1], ahead[0])
-    g_centre = np.array([p[0], p[1], 0.0]) - ahead * length / 2 + np.array([0, 0, -depth / 2])
-    rz = rot_front([0.0, 0.0, yaw])
-    ground = (
-        f'<geom name="ground" type="box" size="{length / 2} {length} {depth / 2}" '
-        f'pos="{fmt(g_centre)}" quat="{fmt(quat_of(rz))}" class="terrain"/>'
-    )
-    return ground + "\n" + block
-
-
-def link_xml(g, phys, j, inner):
-    """Link j (1-based) at its front end, x toward the tail, its joint to
-    link j+1 at its rear end, and the wheel pair at the rear end of even links."""
-    n = g["wheels"]
-    length = g["link_lengths"][j - 1]
-    mass = g["link_masses"][j - 1]
-    w, h = phys.link_width, phys.link_height
-    ixx = mass * (w * w + h * h) / 12
-    iyy = mass * (length * length + h * h) / 12
-    izz = mass * (length * length + w * w) / 12
-    # the head and the tail are the robot's ends: the end links' capsules stop there
-    r = phys.housing_radius
-    start = r if j == 1 else 0.0
-    end = length - r if j == 2 * n else length
-    xml = [
-        f'<inertial pos="{length / 2} 0 0" mass="{mass}" diaginertia="{ixx} {iyy} {izz}"/>',
-        f'<geom name="housing{j}" type="capsule" fromto="{start} 0 0 {end} 0 0" '
-        f'size="{r}" class="housing"/>',
-    ]
-    if j % 2 == 0:
-        k = j // 2
-        half = g["wheel_track"] / 2
-        masses = g.get("wheel_masses") or [g["wheel_mass"]] * (2 * n)
-        r_w = g["wheel_radius"]
-        # a cylinder's axis is its local z: turned onto the axle (y)
-        shape = (
-            f'type="cylinder" size="{r_w} {phys.tread_width / 2}" quat="0.7071067811865476 0.7071067811865476 0 0"'
-            if phys.wheel_cylinder >= 0.5
-            else f'type="sphere" size="{r_w}"'
-        )
-        for i, (side, y) in enumerate((("l", -half), ("r", half))):
-            xml.append(
-                f'<body name="wheel{k}{side}" pos="{length} {y} 0">'
-                f'<joint name="spin{k}{side}" type="hinge" axis="0 1 0" damping="{phys.wheel_drag}"/>'
-                f'<geom name="wheel{k}{side}" {shape} '
-                f'mass="{masses[2 * (k - 1) + i]}" class="wheel"/>'
-                # at the wheel's centre, in its frame: the skid's velocimeter
-                f'<site name="wheel{k}{side}"/></body>'
-            )
-    if j < 2 * n:
-        axis = "0 0 1" if j % 2 == 1 else "0 1 0"
-        stop = g["joint_limit"] + phys.joint_stop_margin
-        xml.append(
-            f'<body name="link{j + 1}" pos="{length} 0 0">'
-            f'<joint name="psi{j}" type="hinge" axis="{axis}" range="{-stop} {stop}" '
-            f'armature="{phys.servo_armature}"/>'
-            + inner
-            + "</body>"
-        )
-    return "\n".join(xml)
-
-
-def robot_xml(g, initial, phys):
-    inner = ""
-    for j in range(2 * g["wheels"], 1, -1):
-        inner = link_xml(g, phys, j, inner)
-    head = np.array([initial["head"][0], initial["head"][1], g["wheel_radius"]])
-    r1 = rot_front([0.0, 0.0, initial["heading"]])
-    return (
-        f'<body name="link1" pos="{fmt(head)}" quat="{fmt(quat_of(r1))}"><freejoint name="root"/>'
-        + link_xml(g, phys, 1, inner)
-        + "</body>"
-    )
-
-
-def actuators_xml(g, phys):
-    """Servos: torque = kp (q_target - q) + kd (rate - q_dot), clamped; ctrl
-    carries kp q_target + kd rate (a general actuator with that bias)."""
-    kp, kd, tau = phys.servo_stiffness, phys.servo_damping, phys.servo_torque
-    return "\n".join(
-        f'<general name="servo{j}" joint="psi{j}" gainprm="1" biasprm="0 {-kp} {-kd}" '
-        f'biastype="affine" forcerange="{-tau} {tau}"/>'
-        for j in range(1, 2 * g["wheels"])
-    )
-
-
-def sensors_xml(g):
-    """Each wheel's velocity at its centre in its own frame (y: along the
-    axle), computed by MuJoCo in each step: the skid's measure."""
-    return "\n".join(
-        f'<velocimeter name="skid{k}{s}" site="wheel{k}{s}"/>'
-        for k in range(1, g["wheels"] + 1)
-        for s in "lr"
-    )
-
-
 def build_mjcf(desc, phys):
+    """The MuJoCo model of the scenario's build: written by the Python
+    package from the one source of the robot's MJCF (`snakecross export
+    --mjcf`; src/export/mjcf.rs), on the scenario's terrain at its initial
+    pose."""
+    try:
+        import snakecross
+    except ImportError:
+        sys.exit(
+            "mujoco_plant.py: the model is written by the snakecross Python package: "
+            f"pip install {os.path.join(REPOSITORY, 'python')}"
+        )
     g = desc["geometry"]
-    solref = f"{phys.contact_time} {phys.contact_damping_ratio}"
-    return f"""<mujoco model="snakecross {desc['name']}">
-  <compiler angle="radian" autolimits="true"/>
-  <option timestep="{phys.timestep}" gravity="0 0 {-phys.gravity}" integrator="implicitfast" cone="elliptic"/>
-  <default>
-    <default class="terrain"><geom group="2" contype="0" conaffinity="1" condim="3" friction="1 0 0" solref="{solref}"/></default>
-    <default class="wheel"><geom contype="1" conaffinity="0" condim="3" friction="{phys.wheel_friction} 0 0" solref="{solref}"/></default>
-    <default class="housing"><geom contype="1" conaffinity="0" condim="3" mass="0" friction="{phys.housing_friction} 0 0" rgba="0.6 0.6 0.7 1" solref="{solref}"/></default>
-  </default>
-  <worldbody>
-    <light pos="0 0 3" dir="0 0 -1"/>
-    {terrain_xml(desc['terrain'], phys)}
-    {robot_xml(g, desc['initial'], phys)}
-  </worldbody>
-  <actuator>
-    {actuators_xml(g, phys)}
-  </actuator>
-  <sensor>
-    {sensors_xml(g)}
-  </sensor>
-</mujoco>"""
+    build = {k: g[k] for k in ("wheels", "link_lengths", "link_masses", "wheel_radius", "wheel_track", "joint_limit")}
+    build["name"] = desc["name"]
+    build["wheel_masses"] = g.get("wheel_masses") or [g["wheel_mass"]] * (2 * g["wheels"])
+    build["figures"] = dataclasses.asdict(phys)
+    initial = desc["initial"]
+    return snakecross.mjcf(build, desc["terrain"], initial["head"], initial["heading"])
 
 
 class Plant:

@@ -6,6 +6,7 @@
 pub mod binding;
 pub mod estimating;
 pub mod eval;
+pub mod export;
 pub mod generated_robot;
 pub mod protocol;
 pub mod sensor;

@@ -128,6 +128,44 @@ enum Command {
         #[arg(long)]
         check: bool,
     },
+    /// Write a robot as URDF or MJCF: a robot file alone, or a scenario's
+    /// robot (its `[plant]` build; in MJCF on its terrain at its initial
+    /// pose, the model physics/mujoco_plant.py simulates).
+    Export {
+        /// Robot file (robots/NAME.toml) or scenario file
+        file: PathBuf,
+        /// Write URDF (links, yaw and pitch joints, wheels; docs/files.md)
+        #[arg(long, required_unless_present = "mjcf", conflicts_with = "mjcf")]
+        urdf: bool,
+        /// Write MJCF, MuJoCo's model
+        #[arg(long)]
+        mjcf: bool,
+        /// Write to this file instead of standard output
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Write a robot file from a URDF of an alternating yaw-pitch wheeled
+    /// chain (refused, naming the link or joint, if it is not one); then
+    /// `cargo run --release -p codegen` generates its kinematics.
+    ImportUrdf {
+        /// URDF file
+        urdf: PathBuf,
+        /// Write the robot file here (e.g. robots/myrobot.toml) instead of standard output
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// The robot file's name (default: the URDF robot's)
+        #[arg(long)]
+        name: Option<String>,
+        /// n_c_max, where the URDF has no <snakecross> element (snakecross export writes one)
+        #[arg(long)]
+        max_connection_wheels: Option<usize>,
+        /// n_h, where the URDF has no <snakecross> element
+        #[arg(long)]
+        head_adaptive_wheels: Option<usize>,
+        /// |psi_dot| limit [rad/s] (default: the <snakecross> element's, else the joints' velocity limit)
+        #[arg(long)]
+        joint_speed_limit: Option<f64>,
+    },
     /// Print every quantity of one configuration as JSON, from the generated code.
     Eval {
         /// Robot file (its kinematics must have been generated)
@@ -178,6 +216,29 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
+        Some(Command::Export {
+            file,
+            urdf,
+            mjcf: _,
+            out,
+        }) => commands::export::export(&root_of(&file), &file, urdf, out.as_deref()),
+        Some(Command::ImportUrdf {
+            urdf,
+            out,
+            name,
+            max_connection_wheels,
+            head_adaptive_wheels,
+            joint_speed_limit,
+        }) => commands::export::import_urdf(
+            &urdf,
+            out.as_deref(),
+            name.as_deref(),
+            snakecross::export::urdf_import::Given {
+                max_connection_wheels,
+                head_adaptive_wheels,
+                joint_speed_limit,
+            },
+        ),
         Some(Command::Eval { robot, state }) => {
             let v = snakecross::eval::eval(&robot, &state)?;
             println!("{}", serde_json::to_string_pretty(&v)?);

@@ -14,6 +14,8 @@ project's Rust crates (built with PyO3 and maturin).
   numpy arrays keyed by symbol, as `snakecross eval` prints them.
 - `describe(scenario)`: the scenario resolved, as `snakecross describe`.
 - `robots()`: the robots with generated code in this build.
+- `mjcf(build, terrain, head, heading)`: the MuJoCo model of a build of
+  the robot, the one `physics/mujoco_plant.py` simulates.
 - `SnakecrossError`: a file or value refused; `ControllerError`, a refused
   measurement, with the protocol's `kind`, `code` and `message`.
 
@@ -27,7 +29,8 @@ from ._native import (  # noqa: F401
     SnakecrossError,
     describe,
     eval,
+    mjcf,
     robots,
 )
 
-__all__ = ["Controller", "ControllerError", "SnakecrossError", "describe", "eval", "robots"]
+__all__ = ["Controller", "ControllerError", "SnakecrossError", "describe", "eval", "mjcf", "robots"]

@@ -236,6 +236,34 @@ fn describe<'py>(py: Python<'py>, scenario: PathBuf) -> PyResult<Bound<'py, PyAn
     pythonize::pythonize(py, &sc.describe()).map_err(refused)
 }
 
+/// The MJCF model of a build of the robot (`build`: a dict of
+/// `snakecross::export::Build`'s fields: the robot file's geometry, the
+/// build's masses and track, `figures` by name), on `terrain` (a dict
+/// `{"p_front", "theta_front"}`, or None for the robot alone) with the head
+/// at `head` = [x, y] and heading `heading`: the model the MuJoCo plant
+/// simulates, as `snakecross export --mjcf` writes it.
+#[pyfunction]
+#[pyo3(signature = (build, terrain=None, head=[0.0, 0.0], heading=std::f64::consts::PI))]
+fn mjcf(
+    build: Bound<'_, PyAny>,
+    terrain: Option<Bound<'_, PyAny>>,
+    head: [f64; 2],
+    heading: f64,
+) -> PyResult<String> {
+    let build: snakecross::export::Build = pythonize::depythonize(&build)
+        .map_err(|e| SnakecrossError::new_err(format!("build: {e}")))?;
+    let terrain = terrain
+        .map(|t| pythonize::depythonize(&t))
+        .transpose()
+        .map_err(|e| SnakecrossError::new_err(format!("terrain: {e}")))?;
+    let at = snakecross::export::Placement {
+        terrain,
+        head,
+        heading,
+    };
+    Ok(snakecross::export::mjcf::document(&build, &at))
+}
+
 /// The robots this build has generated code for: (name, robot file) pairs.
 #[pyfunction]
 fn robots<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
@@ -249,6 +277,7 @@ fn native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(eval, m)?)?;
     m.add_function(wrap_pyfunction!(describe, m)?)?;
     m.add_function(wrap_pyfunction!(robots, m)?)?;
+    m.add_function(wrap_pyfunction!(mjcf, m)?)?;
     m.add("SnakecrossError", m.py().get_type::<SnakecrossError>())?;
     m.add("ControllerError", m.py().get_type::<ControllerError>())?;
     Ok(())

@@ -1,4 +1,5 @@
 pub mod bench;
+pub mod export;
 pub mod faults;
 pub mod report;
 pub mod results;
