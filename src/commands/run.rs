@@ -111,6 +111,7 @@ pub fn write_summary_and_plots(
         &front,
         rows,
     )?;
+    snakecross::sim::mcap::write(&sc.output.join("run.mcap"), sc, rows)?;
     println!("outputs in {}", sc.output.display());
     Ok(())
 }

@@ -4,6 +4,7 @@ pub mod axes;
 pub mod clearance;
 pub mod faults;
 pub mod log;
+pub mod mcap;
 pub mod metrics;
 pub mod physical;
 pub mod plant;

@@ -88,7 +88,7 @@ fn sampled(rows: &[Row]) -> Vec<usize> {
 
 /// The head's target `w_hd` in the world: on the rear plane before the
 /// head reaches the front plane, on the front plane after.
-fn target_in_world(g: &Geometry, front: &FrontPlane<f64>, r: &Row) -> Vector3<f64> {
+pub(crate) fn target_in_world(g: &Geometry, front: &FrontPlane<f64>, r: &Row) -> Vector3<f64> {
     let [x, y, _] = r.status.w_hd;
     match r.status.phase {
         Phase::Approach | Phase::HeadAdaptive => Vector3::new(x, y, g.wheel_radius),
