@@ -169,6 +169,27 @@ class Plant:
         mujoco.mj_forward(self.model, self.data)
         self.force = np.zeros(6)
 
+    def shove(self, link, force):
+        """Push link `link` (1-based) at its centre of mass with `force` N
+        horizontally toward its left (its frame's -y on the ground); 0
+        stops pushing."""
+        body = self.model.body(f"link{link}").id
+        self.data.xfrc_applied[:] = 0.0
+        if force != 0.0:
+            left = -self.data.xmat[body].reshape(3, 3)[:, 1]
+            left[2] = 0.0
+            self.data.xfrc_applied[body, :3] = force * left / np.linalg.norm(left)
+
+    def wheel_friction(self, pair, mu, own):
+        """Set the friction of wheel pair `pair`'s (1-based) two wheels to
+        `mu`: with `own`, theirs decides their contacts with the terrain
+        (MuJoCo otherwise takes the larger of the two geoms' frictions, and
+        the terrain's would hold a sliding wheel)."""
+        for side in "lr":
+            geom = self.model.geom(f"wheel{pair}{side}").id
+            self.model.geom_friction[geom, 0] = mu
+            self.model.geom_priority[geom] = 1 if own else 0
+
     def diverged(self):
         """Why the simulated state cannot be the robot's any more, or None:
         not finite, or a body far from the terrain or moving at speeds no
@@ -312,6 +333,51 @@ class RangeSensor:
         return fans
 
 
+class Faults:
+    """The scenario's `[faults]` that act on the plant, as the kinematic
+    plant applies them (src/sim/run.rs): the servos' rate error, a servo
+    that stalls (holds its angle whatever it is commanded), a wheel pair
+    that slides (in physics: its friction gone for the slip's time; the
+    kinematic plant's `slip_speed` has no analogue), a shove on a link, and
+    the measurement's delay. Each acts from its start for its duration,
+    tested at the start of a control cycle."""
+
+    def __init__(self, faults, plant, wheel_friction):
+        self.f, self.plant, self.mu = faults, plant, wheel_friction
+        self.seen = []
+
+    def during(self, name, t):
+        start, duration = self.f.get(f"{name}_start", 0.0), self.f.get(f"{name}_duration", 0.0)
+        return start <= t < start + duration
+
+    def rates(self, rates, t):
+        """The rates the servos follow for commanded `rates` at time `t`."""
+        out = np.asarray(rates, dtype=float) * (1.0 + self.f.get("servo_error", 0.0))
+        j = self.f.get("stall_joint", 0)
+        if j > 0 and self.during("stall", t):
+            out[j - 1] = 0.0
+        return out
+
+    def act(self, t):
+        """Set the slip and the shove for the cycle starting at `t`."""
+        k = self.f.get("slip_wheel", 0)
+        if k > 0:
+            sliding = self.during("slip", t)
+            self.plant.wheel_friction(k, 0.0 if sliding else self.mu, own=sliding)
+        link = self.f.get("shove_link", 0)
+        if link > 0:
+            self.plant.shove(link, self.f["shove_force"] if self.during("shove", t) else 0.0)
+
+    def delayed(self, seen):
+        """The measurement the controller gets: `delay_cycles` cycles old
+        (the first one until there are that many)."""
+        self.seen.append(seen)
+        delay = self.f.get("delay_cycles", 0)
+        if len(self.seen) > delay + 1:
+            self.seen.pop(0)
+        return self.seen[0]
+
+
 class Sensors:
     """What the controller sees: the scenario's measurement noise on the truth."""
 
@@ -433,6 +499,7 @@ def run(args):
     plant.advance(np.zeros(len(plant.joint_q)), phys.settle_time)
     controller = controller_for(args)
     sensors = Sensors(desc["faults"])
+    faults = Faults(desc["faults"], plant, phys.wheel_friction)
     dt = desc["dt"]
     sensor = desc.get("sensor")
     ranging = RangeSensor(sensor, plant.model, plant.data) if sensor else None
@@ -447,7 +514,7 @@ def run(args):
             done = cycle + 1
             t = round(cycle * dt, 9)
             truth = plant.measurement()
-            seen = sensors.seen(truth)
+            seen = sensors.seen(faults.delayed(truth))
             e1 = [seen["head_frame"][0], seen["head_frame"][3], seen["head_frame"][6]]
             error = None
             extra = {}
@@ -466,7 +533,8 @@ def run(args):
                 # a refused measurement: the joints are held for the cycle
                 rates, status = [0.0] * len(plant.joint_q), None
                 error = {"kind": refused.kind, "code": refused.code, "message": refused.message}
-            state = plant.advance(rates, dt)
+            faults.act(t)
+            state = plant.advance(faults.rates(rates, t), dt)
             row = {"t": t, "measurement": truth, "command": rates, "status": status, "plant": state}
             if error is None and "terrain" in reply:
                 row["terrain"] = reply["terrain"]

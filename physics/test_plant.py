@@ -61,6 +61,57 @@ class AtRest(unittest.TestCase):
         self.assertAlmostEqual(com[1], 0.0, delta=0.001)
 
 
+class PhysicsFaults(unittest.TestCase):
+    """The `[faults]` the plant applies: a shove pushes the body sideways,
+    a sliding pair loses its grip, a stalled servo holds its joint; each
+    only within its time, measured on the robot lying straight."""
+
+    def setUp(self):
+        self.desc = lying_straight_away_from_the_step()
+        self.plant = mp.Plant(self.desc, mp.PhysicalDefaults())
+        self.plant.advance(np.zeros(len(self.plant.joint_q)), 1.0)
+
+    def faults(self, **given):
+        return mp.Faults(given, self.plant, mp.PhysicalDefaults().wheel_friction)
+
+    def test_a_shove_pushes_the_body_sideways_only_while_it_lasts(self):
+        f = self.faults(shove_link=10, shove_start=1.0, shove_duration=1.0, shove_force=30.0)
+        y0 = self.plant.measurement()["head_position"][1]
+        f.act(0.5)
+        self.plant.advance(np.zeros(len(self.plant.joint_q)), 0.5)
+        self.assertAlmostEqual(self.plant.measurement()["head_position"][1], y0, places=4)
+        f.act(1.0)
+        self.plant.advance(np.zeros(len(self.plant.joint_q)), 1.0)
+        # 30 N against 1.0 of friction on 13.6 N of weight: the robot slides
+        # toward its left (+y for a robot heading +x whose links point to -x)
+        moved = self.plant.measurement()["head_position"][1] - y0
+        self.assertGreater(abs(moved), 0.01)
+        f.act(2.0)
+        self.assertFalse(self.plant.data.xfrc_applied.any())
+
+    def test_a_sliding_pair_loses_its_grip_for_the_slip_and_gets_it_back(self):
+        f = self.faults(slip_wheel=6, slip_start=1.0, slip_duration=2.0)
+        geoms = [self.plant.model.geom(f"wheel6{s}").id for s in "lr"]
+        f.act(1.5)
+        mujoco.mj_forward(self.plant.model, self.plant.data)
+        contacts = [c for c in self.plant.data.contact[: self.plant.data.ncon] if set(c.geom) & set(geoms)]
+        self.assertTrue(contacts)
+        # MuJoCo's least friction, mjMINMU
+        self.assertTrue(all(c.friction[0] <= 1e-5 for c in contacts), [c.friction[0] for c in contacts])
+        f.act(3.0)
+        mujoco.mj_forward(self.plant.model, self.plant.data)
+        contacts = [c for c in self.plant.data.contact[: self.plant.data.ncon] if set(c.geom) & set(geoms)]
+        self.assertTrue(all(c.friction[0] == 1.0 for c in contacts))
+
+    def test_a_stalled_servo_is_given_no_rate_while_it_stalls(self):
+        f = self.faults(stall_joint=4, stall_start=1.0, stall_duration=1.0, servo_error=0.1)
+        rates = np.full(len(self.plant.joint_q), 0.2)
+        np.testing.assert_allclose(f.rates(rates, 0.5), 0.22)
+        during = f.rates(rates, 1.5)
+        self.assertEqual(during[3], 0.0)
+        np.testing.assert_allclose(np.delete(during, 3), 0.22)
+
+
 class DrawnBuild(unittest.TestCase):
     """Builds drawn by a family's [plant] (snakecross draws them into each
     run's scenario file): the plant builds what the file says, and a drawn

@@ -120,6 +120,51 @@ fn issue_40_3_a_fault_on_a_wheel_the_robot_does_not_have_is_refused() {
 }
 
 #[test]
+fn a_stall_or_a_shove_on_a_part_the_robot_does_not_have_is_refused() {
+    let text = std::fs::read_to_string(root().join("scenarios/condition1.toml")).unwrap();
+    for (name, faults, expected) in [
+        (
+            "stall",
+            "stall_joint = 18\nstall_start = 10.0\nstall_duration = 1.0\n",
+            [
+                "field `faults.stall_joint`",
+                "must be from 0 to 17, found 18",
+            ],
+        ),
+        (
+            "shove",
+            "shove_link = 19\nshove_start = 10.0\nshove_duration = 1.0\nshove_force = 2.0\n",
+            [
+                "field `faults.shove_link`",
+                "must be from 0 to 18, found 19",
+            ],
+        ),
+        (
+            "force",
+            "shove_force = 2.0\n",
+            ["field `faults.shove_link`", "no link is shoved"],
+        ),
+    ] {
+        let path = scratch(name).join(format!("{name}.toml"));
+        std::fs::write(&path, format!("{text}\n[faults]\n{faults}")).unwrap();
+        refused(&["describe", "{}"], &path, &expected);
+    }
+}
+
+#[test]
+fn the_kinematic_plant_refuses_a_shove_naming_the_key() {
+    let text = std::fs::read_to_string(root().join("scenarios/condition1.toml")).unwrap();
+    let path = scratch("shoved").join("shoved.toml");
+    let faults = "shove_link = 10\nshove_start = 10.0\nshove_duration = 1.0\nshove_force = 2.0\n";
+    std::fs::write(&path, format!("{text}\n[faults]\n{faults}")).unwrap();
+    refused(
+        &["run", "{}"],
+        &path,
+        &["faults.shove_link", "physics plant"],
+    );
+}
+
+#[test]
 fn issue_41_2_counts_that_bound_an_allocation_are_refused_before_allocating() {
     let file = "scenarios/condition1_sensed.toml";
     scenario_refused(

@@ -419,3 +419,24 @@ fn a_start_inside_the_step_is_refused_before_the_run() {
     // the same robot 1 m before the edge is the scenario itself
     assert!(Scenario::from_file(&root().join("scenarios/condition1.toml"), &root()).is_ok());
 }
+
+/// A stalled servo (`[faults]` `stall_joint`): joint 4 holds its angle
+/// from 140 s for 1 s whatever it is commanded, and moves again after; the
+/// other joints move on meanwhile.
+#[test]
+fn a_stalled_servo_holds_its_joint_for_the_stall_and_only_then() {
+    let mut sc = scenario("condition1", "stall");
+    sc.faults.stall_joint = 4;
+    sc.faults.stall_start = 140.0;
+    sc.faults.stall_duration = 1.0;
+    let result = run(&sc, RunOptions::default()).unwrap();
+    let psi = |t: f64, j: usize| {
+        let row = result.rows.iter().find(|r| (r.t - t).abs() < 1e-9).unwrap();
+        row.measurement.psi[j - 1]
+    };
+    let stalled = |j: usize| (psi(140.0, j) - psi(141.0, j)).abs();
+    assert_eq!(stalled(4), 0.0);
+    assert!(stalled(3) > 1e-4, "the other joints stood still too");
+    // commanded through the stall: it moves once the stall ends
+    assert!((psi(141.0, 4) - psi(143.0, 4)).abs() > 1e-5);
+}

@@ -9,6 +9,8 @@
 //!   `result.json` that `snakecross report` wrote for MuJoCo's record of
 //!   scenario NAME (`scripts/mujoco_results.sh` makes them; too slow to
 //!   remake in a test);
+//! - the physics plant's runs under faults only it has:
+//!   `results/mujoco_faults/CONDITION-FAULT.json` (`scripts/mujoco_faults.sh`);
 //! - the family sweeps: `results/families/NAME/sweep.csv`, as `snakecross
 //!   sweep` wrote it (`scripts/family_results.sh`; minutes each).
 
@@ -74,6 +76,17 @@ pub fn results(root: &Path) -> Result<String> {
     for r in recorded(root)? {
         s += &r.row();
     }
+    s += "\n## Faults in MuJoCo\n\n\
+          Both paper conditions in MuJoCo under the faults only a physics plant \
+          has, each at t = 140 s, during the straddle: `shove`, 5 N sideways on \
+          link 10 for 1 s; `slide`, wheel pair 6's friction gone for 2 s; \
+          `stall`, joint 4's servo holding its angle for 1 s (the `[faults]` keys \
+          `shove_*`, `slip_*`, `stall_*`, docs/faults.md). \
+          `scripts/mujoco_faults.sh` remakes `results/mujoco_faults/`.\n\n";
+    s += ScenarioResult::HEADER;
+    for r in recorded_in(&root.join("results/mujoco_faults"))? {
+        s += &r.row();
+    }
     s += "\n## Families of terrains\n\n\
           `cargo run --release -- sweep families/NAME.toml` (NAME-sN: the \
           file's `seed` set to N); the kinematic bars. \
@@ -115,8 +128,13 @@ fn kinematic(root: &Path) -> Result<Vec<ScenarioResult>> {
 
 /// The physics plant's runs recorded under `results/mujoco/`.
 fn recorded(root: &Path) -> Result<Vec<ScenarioResult>> {
+    recorded_in(&root.join("results/mujoco"))
+}
+
+/// The physics plant's runs recorded in `dir` (each a `result.json`).
+fn recorded_in(dir: &Path) -> Result<Vec<ScenarioResult>> {
     let mut rows = Vec::new();
-    for file in sorted(&root.join("results/mujoco"), "json") {
+    for file in sorted(dir, "json") {
         let text = std::fs::read_to_string(&file)?;
         let r: ScenarioResult =
             serde_json::from_str(&text).with_context(|| format!("reading {}", file.display()))?;

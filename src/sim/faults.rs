@@ -40,6 +40,27 @@ pub struct Faults {
     pub slip_duration: f64,
     #[serde(default)]
     pub slip_speed: f64,
+    /// A servo stalls: from `stall_start` for `stall_duration` seconds,
+    /// joint `stall_joint` (1-based; 0 = none) holds its angle whatever it is
+    /// commanded.
+    #[serde(default)]
+    pub stall_joint: usize,
+    #[serde(default)]
+    pub stall_start: f64,
+    #[serde(default)]
+    pub stall_duration: f64,
+    /// A shove (physics plants only: the kinematic plant has no forces):
+    /// from `shove_start` for `shove_duration` seconds a horizontal force
+    /// of `shove_force` newtons pushes link `shove_link` (1-based; 0 = none)
+    /// at its midpoint toward its left (its frame's `-y` on the ground).
+    #[serde(default)]
+    pub shove_link: usize,
+    #[serde(default)]
+    pub shove_start: f64,
+    #[serde(default)]
+    pub shove_duration: f64,
+    #[serde(default)]
+    pub shove_force: f64,
     /// Seed of the noise.
     #[serde(default)]
     pub seed: u64,
@@ -71,6 +92,15 @@ impl Faults {
             ("faults.joint_noise", &[self.joint_noise][..], angle),
             ("faults.slip_start", &[self.slip_start][..], time),
             ("faults.slip_duration", &[self.slip_duration][..], time),
+            ("faults.stall_start", &[self.stall_start][..], time),
+            ("faults.stall_duration", &[self.stall_duration][..], time),
+            ("faults.shove_start", &[self.shove_start][..], time),
+            ("faults.shove_duration", &[self.shove_duration][..], time),
+            (
+                "faults.shove_force",
+                &[self.shove_force][..],
+                Range::closed(-100.0, 100.0, "N"),
+            ),
             (
                 "faults.slip_speed",
                 &[self.slip_speed][..],
@@ -109,7 +139,43 @@ impl Faults {
                 "a slip's speed or duration is given but no wheel slips (slip_wheel = 0)".into(),
             ));
         }
+        let joints = 2 * wheels - 1;
+        Count::new(0, joints).check(self.stall_joint).map_err(|r| {
+            (
+                "faults.stall_joint",
+                format!("{r} (a joint of the robot's {joints}, counted from 1; 0 for none)"),
+            )
+        })?;
+        if self.stall_joint == 0 && self.stall_duration != 0.0 {
+            return Err((
+                "faults.stall_joint",
+                "a stall's duration is given but no servo stalls (stall_joint = 0)".into(),
+            ));
+        }
+        Count::new(0, 2 * wheels)
+            .check(self.shove_link)
+            .map_err(|r| {
+                (
+                    "faults.shove_link",
+                    format!(
+                        "{r} (a link of the robot's {}, counted from 1; 0 for none)",
+                        2 * wheels
+                    ),
+                )
+            })?;
+        if self.shove_link == 0 && (self.shove_force != 0.0 || self.shove_duration != 0.0) {
+            return Err((
+                "faults.shove_link",
+                "a shove's force or duration is given but no link is shoved (shove_link = 0)"
+                    .into(),
+            ));
+        }
         Ok(())
+    }
+
+    /// Whether the servo of joint `j` (1-based) is stalled at time `t`.
+    pub fn stalled(&self, j: usize, t: f64) -> bool {
+        self.stall_joint == j && t >= self.stall_start && t < self.stall_start + self.stall_duration
     }
 
     /// Is wheel `k` slipping at time `t`? Its lateral speed if so.

@@ -101,8 +101,14 @@ impl Runner<'_> {
             .slip(f.slip_wheel, t)
             .filter(|_| f.slip_wheel > 0)
             .map(|v| (f.slip_wheel, v));
-        // the servos: each joint moves at (1 + servo_error) times its command
-        let moved = cmd.psi_dot.map(|rate| rate * (1.0 + f.servo_error));
+        // the servos: each joint moves at (1 + servo_error) times its
+        // command, a stalled one not at all
+        let mut moved = cmd.psi_dot.map(|rate| rate * (1.0 + f.servo_error));
+        for (j, rate) in moved.iter_mut().enumerate() {
+            if f.stalled(j + 1, t) {
+                *rate = 0.0;
+            }
+        }
         let dt = sc.setup.params.dt;
         let report = plant.advance_with_slip(&moved, dt, sc.simulation.substeps, &support, slip);
         let r1 = body.frame(1);
@@ -233,6 +239,17 @@ pub fn visit_robot<V: RobotVisitor>(sc: &Scenario, visitor: V) -> Result<V::Outp
 }
 
 /// Run `scenario` on its robot's generated kinematics.
+/// Refused: a scenario with a shove (`faults.shove_link`), a force the
+/// kinematic plant cannot apply.
 pub fn run(scenario: &Scenario, options: RunOptions) -> Result<RunResult> {
+    if scenario.faults.shove_link > 0 {
+        anyhow::bail!(
+            "{}: faults.shove_link: the kinematic plant moves the robot as its joints and \
+             wheels say and has no forces to shove it with; run this scenario in a physics \
+             plant (python3 physics/mujoco_plant.py {})",
+            scenario.setup.file,
+            scenario.setup.file
+        );
+    }
     visit_robot(scenario, Runner { scenario, options })?
 }
