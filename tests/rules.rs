@@ -430,32 +430,10 @@ fn the_limit_watchdog_stops_a_run_driving_at_its_limits() {
 /// command is zero. Without it the robot drives on, the head metres off.
 #[test]
 fn the_departure_watchdog_stops_a_robot_whose_head_left_its_target() {
+    let slip = "slip_wheel = 9\nslip_start = 150.0\nslip_duration = 30.0\nslip_speed = 0.1\n";
     let run = |off: Option<&str>| {
-        let dir = std::env::temp_dir().join(format!(
-            "snakecross-departure-{}-{}",
-            off.unwrap_or("all"),
-            std::process::id()
-        ));
-        std::fs::create_dir_all(&dir).unwrap();
-        let mut text = std::fs::read_to_string(root().join("scenarios/condition1.toml")).unwrap();
-        text.push_str(
-            "\n[faults]\nslip_wheel = 9\nslip_start = 150.0\nslip_duration = 30.0\nslip_speed = 0.1\n",
-        );
-        if let Some(rule) = off {
-            text.push_str(&format!("\n[controller.rules]\n{rule} = false\n"));
-        }
-        let scenario = dir.join("slip.toml");
-        std::fs::write(&scenario, text).unwrap();
-        let out = dir.join("out");
-        let o = Command::new(env!("CARGO_BIN_EXE_snakecross"))
-            .args(["run", scenario.to_str().unwrap(), "--report-only", "--out"])
-            .arg(&out)
-            .current_dir(root())
-            .output()
-            .unwrap();
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        let read = |f: &str| std::fs::read_to_string(out.join(f)).unwrap();
-        (read("summary.txt"), read("log.csv"))
+        let rules = off.map_or(String::new(), |rule| format!("{rule} = false\n"));
+        faulted_condition1("departure", off.unwrap_or("all"), slip, &rules)
     };
     let (summary, log) = run(None);
     assert!(
@@ -484,7 +462,18 @@ fn the_departure_watchdog_stops_a_robot_whose_head_left_its_target() {
         .filter(|&i| header[i].starts_with("psi_dot_"))
         .collect();
     assert!(rates.len() == 17);
-    for r in &rows[first..] {
+    // until the robot resumes (rules::resume) at the earliest 2 s later
+    let resumed = col("resumed_at_s");
+    let stopped: Vec<_> = rows[first..]
+        .iter()
+        .take_while(|r| r[resumed].is_empty())
+        .collect();
+    assert!(
+        stopped.len() >= 10,
+        "resumed after {} cycles",
+        stopped.len()
+    );
+    for r in stopped {
         assert_eq!(r[flag], "1");
         assert_eq!(r[halted], rows[first][halted]);
         assert!(rates.iter().all(|&i| r[i].parse::<f64>().unwrap() == 0.0));
@@ -492,6 +481,69 @@ fn the_departure_watchdog_stops_a_robot_whose_head_left_its_target() {
     let (summary, log) = run(Some("departure_watchdog"));
     assert!(!summary.contains("departure watchdog"), "{summary}");
     assert_eq!(flagged(&log, "rule_departure_watchdog"), 0);
+}
+
+/// Condition 1 with the head's wheel sliding sideways at 0.1 m/s for 3 s
+/// while straddling (from 150 s): the departure watchdog stops the robot at
+/// 154.4 s. Without resuming it stays at the edge to the end; with it the
+/// robot moves on once it has stood still for 2 s with its support
+/// predicted, its target moved through the head, and reaches the front
+/// plane. It resumes at most three times.
+#[test]
+fn after_a_halt_the_robot_moves_on_once_it_stands_still_on_its_support() {
+    let slip = "slip_wheel = 1\nslip_start = 150.0\nslip_duration = 3.0\nslip_speed = 0.1\n";
+    let run = |resume: bool| {
+        let rules = format!("resume = {resume}\n");
+        faulted_condition1("resume", &resume.to_string(), slip, &rules)
+    };
+    let (summary, log) = run(false);
+    assert!(summary.contains("reached the front plane: NO"), "{summary}");
+    assert!(summary.contains("the departure watchdog stopped the robot at t = 154.4 s"));
+    assert_eq!(flagged(&log, "rule_resume"), 0);
+    let (summary, log) = run(true);
+    assert!(
+        summary.contains("reached the front plane: yes"),
+        "{summary}"
+    );
+    let resumes = flagged(&log, "rule_resume");
+    assert!((1..=3).contains(&resumes), "{resumes} resumes");
+    // it stood still for 2 s first: the halt at 154.4 s, the resume 2 s
+    // after the head stopped
+    let mut lines = log.lines().filter(|l| !l.starts_with('#'));
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (t, resumed) = (col("t_s"), col("resumed_at_s"));
+    let first = lines
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .find(|r| !r[resumed].is_empty())
+        .unwrap();
+    let at: f64 = first[t].parse().unwrap();
+    assert!(at >= 154.4 + 2.0, "resumed at {at}");
+}
+
+/// Condition 1 with `faults` as its `[faults]` table and `rules` as its
+/// `[controller.rules]`, run through the command line (`name`-`tag` names
+/// its folder): its summary and its log.
+fn faulted_condition1(name: &str, tag: &str, faults: &str, rules: &str) -> (String, String) {
+    let dir = std::env::temp_dir().join(format!("snakecross-{name}-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut text = std::fs::read_to_string(root().join("scenarios/condition1.toml")).unwrap();
+    text.push_str(&format!("\n[faults]\n{faults}"));
+    if !rules.is_empty() {
+        text.push_str(&format!("\n[controller.rules]\n{rules}"));
+    }
+    let scenario = dir.join("faulted.toml");
+    std::fs::write(&scenario, text).unwrap();
+    let out = dir.join("out");
+    let o = Command::new(env!("CARGO_BIN_EXE_snakecross"))
+        .args(["run", scenario.to_str().unwrap(), "--report-only", "--out"])
+        .arg(&out)
+        .current_dir(root())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let read = |f: &str| std::fs::read_to_string(out.join(f)).unwrap();
+    (read("summary.txt"), read("log.csv"))
 }
 
 /// The regression test of `rules` on one terrain: with every rule on the

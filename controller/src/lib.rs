@@ -107,6 +107,8 @@ pub struct Controller<R, const N: usize, const NJ: usize, const MC: usize> {
     watchdog: rules::limit_watchdog::Watchdog,
     /// The departure watchdog ([`rules::departure_watchdog`]).
     departure: rules::limit_watchdog::Watchdog,
+    /// Moving on after a watchdog's halt ([`rules::resume`]).
+    resume: rules::resume::Resume,
 }
 
 impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: usize>
@@ -136,6 +138,7 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             last_head: None,
             watchdog: Default::default(),
             departure: Default::default(),
+            resume: Default::default(),
         })
     }
 
@@ -251,15 +254,18 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
             cmd.status.rules.support_governor |= self.phase.govern(&p, margin, sideways);
         }
         if !cmd.status.warming_up {
-            self.watch(&p, m.t, &mut cmd);
+            self.watch(&p, m, &mut cmd);
         }
         self.observer.commanded(cmd.psi_dot);
         Ok(cmd)
     }
 
     /// The watchdogs: the limits binding without a break, the head off its
-    /// target. Once one has stopped the robot, every command is zero.
-    fn watch(&mut self, p: &Params, t: f64, cmd: &mut Command<NJ>) {
+    /// target. Once one has stopped the robot, every command is zero, until
+    /// the robot resumes ([`rules::resume`]).
+    fn watch(&mut self, p: &Params, m: &Measurement<NJ>, cmd: &mut Command<NJ>) {
+        let t = m.t;
+        cmd.status.resumed = self.resume.resumed_at();
         use rules::departure_watchdog::{DEPARTURE_PATIENCE, departed};
         use rules::limit_watchdog::LIMIT_PATIENCE;
         let s = &cmd.status;
@@ -286,6 +292,27 @@ impl<R: RobotKinematics<N, NJ, MC>, const N: usize, const NJ: usize, const MC: u
         cmd.status.halted = stopped_by.halted_at();
         cmd.status.rules.limit_watchdog = by_limits;
         cmd.status.rules.departure_watchdog = !by_limits;
+        // resume: the target through the head, the watchdogs afresh; the
+        // law moves on from the next cycle
+        let s = &cmd.status;
+        let offset = [s.w_h[0] - s.w_hd[0], s.w_h[1] - s.w_hd[1]];
+        // (not after the limits stopped it while the law's command is
+        // still bound by them: it would be stopped again the moment it
+        // moved; a departure's command is bound by the far target, which
+        // the resume moves)
+        if p.rules.resume
+            && s.phase != Phase::HeadAdaptive
+            && !(by_limits && bound)
+            && self
+                .resume
+                .due(t, m.head_position, s.support_margin, p.margin_go)
+            && self.phase.rebase(offset)
+        {
+            self.watchdog.restart();
+            self.departure.restart();
+            cmd.status.rules.resume = true;
+            cmd.status.resumed = self.resume.resumed_at();
+        }
     }
 
     /// The phases' part of the cycle: the present phase's handler, and the

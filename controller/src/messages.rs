@@ -173,6 +173,9 @@ record! {
         /// [`crate::rules::departure_watchdog`]: `rules` says which): from
         /// then on every command is zero; none while it runs.
         pub halted: Option<f64> => ["halted_at_s"],
+        /// When the robot last moved on after a watchdog had stopped it \[s\]
+        /// ([`crate::rules::resume`]); none if it never has.
+        pub resumed: Option<f64> => ["resumed_at_s"],
         /// Which of the rules this project adds to the paper's law acted
         /// this cycle ([`RulesActed`]; their switches are [`crate::params::Rules`]).
         pub rules: RulesActed => [
@@ -187,6 +190,7 @@ record! {
             "rule_no_lift_while_hanging",
             "rule_limit_watchdog",
             "rule_departure_watchdog",
+            "rule_resume",
         ],
     }
 }
@@ -225,6 +229,8 @@ record! {
         /// The departure watchdog has stopped the robot: its head left its
         /// target (every cycle from then on).
         pub departure_watchdog: bool => ["departure_watchdog"],
+        /// The robot moved on after a halt this cycle (`rules::resume`).
+        pub resume: bool => ["resume"],
     }
 }
 
@@ -268,6 +274,7 @@ impl Status {
             governed_margin: None,
             front_tilt: 0.0,
             halted: None,
+            resumed: None,
             rules: RulesActed::default(),
         }
     }

@@ -214,6 +214,11 @@ pub struct Rules {
     /// The robot stopped once the head has been more than 0.1 m from its
     /// target for 2 s (`rules::departure_watchdog`).
     pub departure_watchdog: bool,
+    /// After a watchdog's halt, the robot moves on once it has stood still
+    /// for 2 s with the predicted support margin at least `margin_go`, its
+    /// head's target moved through the head; at most three times a run
+    /// (`rules::resume`).
+    pub resume: bool,
 }
 
 impl Rules {
@@ -230,6 +235,7 @@ impl Rules {
         no_lift_while_hanging: true,
         limit_watchdog: true,
         departure_watchdog: true,
+        resume: true,
     };
 
     /// Every rule off: the paper's law alone.
@@ -245,6 +251,7 @@ impl Rules {
         no_lift_while_hanging: false,
         limit_watchdog: false,
         departure_watchdog: false,
+        resume: false,
     };
 }
 

@@ -91,6 +91,25 @@ impl PhaseState {
         }
     }
 
+    /// Move the head's target to pass through the head (`rules::resume`),
+    /// which is `offset` (`w_h - w_hd`, in the phase's plane) from it: the
+    /// approach plans its path again from the head, target (46) is shifted
+    /// by the offset. `false` in the head adaptive motion, which has no
+    /// such target and does not resume.
+    pub fn rebase(&mut self, offset: [f64; 2]) -> bool {
+        let shift = |w_h0: &mut [f64; 3]| {
+            w_h0[0] += offset[0];
+            w_h0[1] += offset[1];
+        };
+        match self {
+            PhaseState::Approach(a) => *a = Approach::new(),
+            PhaseState::Straddle(s) => shift(&mut s.w_h0),
+            PhaseState::OnFront(f) => shift(&mut f.w_h0),
+            PhaseState::HeadAdaptive(_) => return false,
+        }
+        true
+    }
+
     /// The plane the head rests on in this phase, with its name (none in
     /// the head adaptive motion, while the head lifts).
     pub fn resting_plane<'a, R, const N: usize, const NJ: usize, const MC: usize>(

@@ -9,8 +9,8 @@
 //! asking for motions the joints cannot make, and it went on asking: a run
 //! of the sensed family stuck in its approach drove at the joint speed
 //! limit for 109 s on end, a MuJoCo run for two minutes after a collapse.
-//! Stopping is the safe reaction; going on once support is re-established
-//! is not built yet.
+//! Stopping is the safe reaction; the robot goes on once it stands still
+//! with its support re-established (`rules::resume`).
 
 /// How long the limits may bind the command without a break before the
 /// robot is stopped \[s\]: far longer than a switch's or a swing's
@@ -50,6 +50,11 @@ impl Watchdog {
     /// When the robot was stopped, if it was.
     pub fn halted_at(&self) -> Option<f64> {
         self.halted_at
+    }
+
+    /// Start afresh, as if never stopped (`rules::resume`).
+    pub fn restart(&mut self) {
+        *self = Watchdog::default();
     }
 }
 

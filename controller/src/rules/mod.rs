@@ -27,5 +27,6 @@ pub(crate) mod landing_row;
 pub mod limit_watchdog;
 pub(crate) mod no_lift_while_hanging;
 pub(crate) mod overhang_floor;
+pub mod resume;
 pub(crate) mod rolled_edge;
 pub mod support_governor;

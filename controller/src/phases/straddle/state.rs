@@ -16,7 +16,7 @@ pub(crate) struct Straddling {
     /// zero while the front-end wheel comes to and passes the edge.
     pub(super) landing: bool,
     /// Start of target (46): head pose and time at the end of the head adaptive motion.
-    pub(super) w_h0: [f64; 3],
+    pub(in crate::phases) w_h0: [f64; 3],
     pub(super) t0: f64,
     pub(super) r_ramp: Ramp<3>,
     pub(super) psi_ramp: Ramp<1>,
