@@ -60,29 +60,23 @@ impl Build {
         }
     }
 
-    /// A scenario's build as `snakecross describe` resolves it (its
-    /// `[plant]`, else the defaults).
+    /// A scenario's build: its `[plant]`, else the defaults (what
+    /// `snakecross describe` resolves).
     pub fn of_scenario(sc: &crate::sim::scenario::Scenario) -> Build {
-        let plant = sc.plant_resolved();
         let mut build = Build::nominal(&sc.setup.geometry);
         build.name.clone_from(&sc.name);
-        if let Some(figures) = plant["figures"].as_object() {
-            for (name, v) in figures {
-                let v = v.as_f64().unwrap_or(f64::NAN);
-                if name == "wheel_track" {
-                    build.wheel_track = v;
-                } else {
-                    build.figures.insert(name.clone(), v);
-                }
+        for (name, &v) in &sc.plant.figures {
+            if name == "wheel_track" {
+                build.wheel_track = v;
+            } else {
+                build.figures.insert(name.clone(), v);
             }
         }
-        let masses =
-            |key: &str| -> Option<Vec<f64>> { serde_json::from_value(plant[key].clone()).ok() };
-        if let Some(m) = masses("link_masses") {
-            build.link_masses = m;
+        if let Some(m) = &sc.plant.link_masses {
+            build.link_masses.clone_from(m);
         }
-        if let Some(m) = masses("wheel_masses") {
-            build.wheel_masses = m;
+        if let Some(m) = &sc.plant.wheel_masses {
+            build.wheel_masses.clone_from(m);
         }
         build
     }

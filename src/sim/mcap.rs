@@ -178,8 +178,33 @@ fn transforms(g: &Geometry, body: &Body<f64>, t: f64) -> FrameTransforms {
     FrameTransforms { transforms: out }
 }
 
-/// The scene, once for the whole run: the two planes (the rear ground up to
-/// the edge, the front plane's block beyond it), each link a box and each
+/// The two planes in `e`: the rear ground up to the edge and the front
+/// plane's block beyond it, each 2 m square and 0.2 m deep.
+fn terrain(front: &FrontPlane<f64>, mut e: SceneEntity) -> SceneEntity {
+    let (side, depth) = (2.0, 0.2);
+    let [ax, ay] = front.toward_front();
+    let rear = nalgebra::Vector3::new(front.origin.x, front.origin.y, 0.0)
+        - nalgebra::Vector3::new(ax, ay, 0.0) * (side / 2.0)
+        - nalgebra::Vector3::z() * (depth / 2.0);
+    let block = front.point(side / 2.0, 0.0, -depth / 2.0);
+    for (centre, r, shade) in [
+        (rear, kinematics::frames::rot_z(ay.atan2(ax)), 0.55),
+        (block, front.rotation, 0.7),
+    ] {
+        e.cubes.push(CubePrimitive {
+            pose: Some(pose(&centre, &r)),
+            size: Some(Vector3 {
+                x: side,
+                y: side,
+                z: depth,
+            }),
+            color: Some(color(shade, shade, shade, 1.0)),
+        });
+    }
+    e
+}
+
+/// The scene, once for the whole run: the two planes ([`terrain`]), each link a box and each
 /// wheel a sphere on its frame, and the head's path and its target's.
 fn scene_of(g: &Geometry, front: &FrontPlane<f64>, rows: &[Row], t0: f64) -> SceneUpdate {
     let entity = |id: &str, frame: &str| SceneEntity {
@@ -190,30 +215,10 @@ fn scene_of(g: &Geometry, front: &FrontPlane<f64>, rows: &[Row], t0: f64) -> Sce
         frame_locked: true,
         ..SceneEntity::default()
     };
-    let mut entities = Vec::new();
-    let mut terrain = entity("terrain", WORLD);
-    let (side, depth) = (2.0, 0.2);
-    let rear = nalgebra::Vector3::new(front.origin.x, front.origin.y, 0.0)
-        - nalgebra::Vector3::new(front.toward_front()[0], front.toward_front()[1], 0.0)
-            * (side / 2.0)
-        - nalgebra::Vector3::z() * (depth / 2.0);
-    let yaw = front.toward_front()[1].atan2(front.toward_front()[0]);
-    let block = front.point(side / 2.0, 0.0, -depth / 2.0);
-    for (centre, r, shade) in [
-        (rear, kinematics::frames::rot_z(yaw), 0.55),
-        (block, front.rotation, 0.7),
-    ] {
-        terrain.cubes.push(CubePrimitive {
-            pose: Some(pose(&centre, &r)),
-            size: Some(Vector3 {
-                x: side,
-                y: side,
-                z: depth,
-            }),
-            color: Some(color(shade, shade, shade, 1.0)),
-        });
-    }
-    entities.push(terrain);
+    let mut entities = vec![terrain(front, entity("terrain", WORLD))];
+    // the links' boxes as the physics plant's reference build has them
+    let build = crate::export::Build::nominal(g);
+    let (width, height) = (build.figure("link_width"), build.figure("link_height"));
     for j in 1..=2 * g.wheels {
         let length = g.link(j);
         let mut link = entity(&format!("link{j}"), &format!("link{j}"));
@@ -224,8 +229,8 @@ fn scene_of(g: &Geometry, front: &FrontPlane<f64>, rows: &[Row], t0: f64) -> Sce
             )),
             size: Some(Vector3 {
                 x: length,
-                y: 0.05,
-                z: 0.044,
+                y: width,
+                z: height,
             }),
             color: Some(color(0.2, 0.45, 0.8, 1.0)),
         });
