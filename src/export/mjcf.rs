@@ -9,7 +9,9 @@
 //! `j`, yaw) or `y` (even `j`, pitch), positive as the model's `psi_j`; the
 //! wheel pair `k` sits on link `2k`'s rear end, the left wheel at `-y`.
 
-use super::{Build, Placement, apply, quaternion, rotation};
+use super::{Build, Placement, quaternion};
+use kinematics::frames::FrontPlane;
+use nalgebra::Vector3;
 use std::fmt::Write;
 
 /// Numbers separated by spaces, each as the shortest text that reads back
@@ -67,31 +69,31 @@ pub fn document(build: &Build, at: &Placement) -> String {
 /// (`block_length` long).
 fn terrain_xml(p: [f64; 3], theta: [f64; 3], length: f64) -> String {
     let depth = 2.0;
-    let rf = rotation(theta);
-    let half = apply(&rf, [length / 2.0, 0.0, -depth / 2.0]);
-    let centre: [f64; 3] = std::array::from_fn(|i| p[i] + half[i]);
+    let front = FrontPlane::new(p, theta);
+    let rf = front.rotation;
+    let centre = front.origin + rf * Vector3::new(length / 2.0, 0.0, -depth / 2.0);
     let block = format!(
         r#"<geom name="step" type="box" size="{} {} {}" pos="{}" quat="{}" class="terrain"/>"#,
         length / 2.0,
         length / 2.0,
         depth / 2.0,
-        nums(&centre),
+        nums(centre.as_slice()),
         nums(&quaternion(&rf))
     );
     // the ground's front face: the vertical plane through the edge, facing
     // the front plane
-    let edge = apply(&rf, [0.0, 1.0, 0.0]);
-    let mut ahead = [edge[1], -edge[0], 0.0];
-    let x_f = apply(&rf, [1.0, 0.0, 0.0]);
-    if ahead[0] * x_f[0] + ahead[1] * x_f[1] < 0.0 {
-        ahead = ahead.map(|a| -a);
+    let edge = rf * Vector3::y();
+    let mut ahead = Vector3::new(edge.y, -edge.x, 0.0);
+    let x_f = rf * Vector3::x();
+    if ahead.x * x_f.x + ahead.y * x_f.y < 0.0 {
+        ahead = -ahead;
     }
-    let norm = ahead.iter().map(|a| a * a).sum::<f64>().sqrt();
-    let ahead = ahead.map(|a| a / norm);
-    let yaw = ahead[1].atan2(ahead[0]);
+    let norm = (ahead.x * ahead.x + ahead.y * ahead.y + ahead.z * ahead.z).sqrt();
+    let ahead = ahead / norm;
+    let yaw = ahead.y.atan2(ahead.x);
     let g_centre = [
-        p[0] - ahead[0] * length / 2.0,
-        p[1] - ahead[1] * length / 2.0,
+        p[0] - ahead.x * length / 2.0,
+        p[1] - ahead.y * length / 2.0,
         -depth / 2.0,
     ];
     let ground = format!(
@@ -100,9 +102,16 @@ fn terrain_xml(p: [f64; 3], theta: [f64; 3], length: f64) -> String {
         length,
         depth / 2.0,
         nums(&g_centre),
-        nums(&quaternion(&rotation([0.0, 0.0, yaw])))
+        nums(&quaternion(&turned(yaw)))
     );
     ground + "\n" + &block
+}
+
+/// The turn by `yaw` about `z` as (1)'s product with no roll or pitch:
+/// `rot_z` alone keeps `-sin 0 = -0`, which would write a zero yaw's
+/// quaternion as `1 0 0 -0`.
+fn turned(yaw: f64) -> nalgebra::Matrix3<f64> {
+    FrontPlane::new([0.0; 3], [0.0, 0.0, yaw]).rotation
 }
 
 /// The robot's bodies from the head, which floats (a free joint) at the
@@ -113,7 +122,7 @@ fn robot_xml(b: &Build, at: &Placement) -> String {
         inner = link_xml(b, j, &inner);
     }
     let head = [at.head[0], at.head[1], b.wheel_radius];
-    let r1 = rotation([0.0, 0.0, at.heading]);
+    let r1 = turned(at.heading);
     format!(
         r#"<body name="link1" pos="{}" quat="{}"><freejoint name="root"/>{}</body>"#,
         nums(&head),

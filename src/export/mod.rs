@@ -11,6 +11,7 @@ pub mod urdf_import;
 use crate::sim::physical::FIGURES;
 use controller::Terrain;
 use kinematics::Geometry;
+use nalgebra::Matrix3;
 use serde::Deserialize;
 use std::collections::BTreeMap;
 
@@ -141,32 +142,11 @@ impl Placement {
     }
 }
 
-/// `R_f = Rz(yaw) Ry(pitch) Rx(roll)` of (1), row-major.
-pub(crate) fn rotation(theta: [f64; 3]) -> [[f64; 3]; 3] {
-    let [roll, pitch, yaw] = theta;
-    let (sr, cr) = roll.sin_cos();
-    let (sp, cp) = pitch.sin_cos();
-    let (sy, cy) = yaw.sin_cos();
-    let rz = [[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]];
-    let ry = [[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]];
-    let rx = [[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]];
-    mat_mul(&mat_mul(&rz, &ry), &rx)
-}
-
-fn mat_mul(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
-    std::array::from_fn(|i| std::array::from_fn(|j| (0..3).map(|k| a[i][k] * b[k][j]).sum()))
-}
-
-/// `r v`.
-pub(crate) fn apply(r: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
-    std::array::from_fn(|i| (0..3).map(|k| r[i][k] * v[k]).sum())
-}
-
 /// The unit quaternion `[w, x, y, z]` of a rotation matrix, by the largest
 /// component first (as MuJoCo's `mju_mat2Quat`, so a model written here
 /// reads as the same numbers there).
-pub(crate) fn quaternion(r: &[[f64; 3]; 3]) -> [f64; 4] {
-    let m = |i: usize, j: usize| r[i][j];
+pub(crate) fn quaternion(r: &Matrix3<f64>) -> [f64; 4] {
+    let m = |i: usize, j: usize| r[(i, j)];
     let trace = m(0, 0) + m(1, 1) + m(2, 2);
     let mut q = if trace > 0.0 {
         let w = 0.5 * (1.0 + trace).sqrt();
@@ -223,16 +203,13 @@ mod tests {
             [2.9, 0.4, -1.2],
             [0.0, 1.5, 0.0],
         ] {
-            let r = rotation(theta);
+            let r = kinematics::frames::FrontPlane::new([0.0; 3], theta).rotation;
             let [w, x, y, z] = quaternion(&r);
             let q =
                 nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(w, x, y, z));
             for v in [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.3, -0.5, 0.8]] {
-                let by_q = q * nalgebra::Vector3::from(v);
-                let by_r = apply(&r, v);
-                for i in 0..3 {
-                    assert!((by_q[i] - by_r[i]).abs() < 1e-14, "{theta:?} {v:?}");
-                }
+                let v = nalgebra::Vector3::from(v);
+                assert!((q * v - r * v).amax() < 1e-14, "{theta:?} {v:?}");
             }
         }
     }
